@@ -610,6 +610,7 @@ void ApiServer::Impl::submitCatalog(const httplib::Request& req, httplib::Respon
     cat.idempotencyKey = key;
     cat.sceneText = up.text;
     std::vector<Job> items;
+    json captions = json::object(); // the contact sheet's, as the CLI captions its own
     // Items print mesh paths as the base scene writes them: relative to the base's folder.
     std::string baseFolder = "catalogs/" + cat.id + "/" + jobs::kInputDir;
     {
@@ -625,6 +626,7 @@ void ApiServer::Impl::submitCatalog(const httplib::Request& req, httplib::Respon
         Job j;
         j.baseDir = baseFolder;
         j.name = item.name;
+        captions[item.name] = catalogItemCaption(item.name, item.overrides);
         j.priority = up.priority;
         j.sceneText = backend.printScene(item.scene);
         for (auto& f : up.files) j.files.push_back(f.first);
@@ -635,6 +637,9 @@ void ApiServer::Impl::submitCatalog(const httplib::Request& req, httplib::Respon
     fs::create_directories(dir);
     fs::rename(input, dir / jobs::kInputDir);
     jobs::writeFileAtomic((dir / "catalog.yaml").string(), up.text);
+    jobs::writeFileAtomic((dir / "captions.json").string(), captions.dump());
+    if (!store->filesAreLocal())
+        store->putArtifact("catalogs/" + cat.id + "/captions.json", captions.dump());
     putInputs("catalogs/" + cat.id + "/" + jobs::kInputDir, up);
     auto [stored, created] = store->insertCatalog(cat, items);
     if (!created) {
@@ -823,7 +828,11 @@ void ApiServer::Impl::getContactSheet(const httplib::Request& req, httplib::Resp
     static std::mutex sheetMutex; // one composition at a time; later requests reuse the file
     std::lock_guard lk(sheetMutex);
     if (!fs::exists(sheet)) {
-        std::vector<std::string> previews, labels;
+        std::vector<std::string> previews, names;
+        std::string text;
+        if (!jobs::readFile((sheet.parent_path() / "captions.json").string(), text))
+            store->getArtifact("catalogs/" + cat->id + "/captions.json", text);
+        json captions = json::parse(text, nullptr, false); // none (older catalogs): names only
         for (auto& j : items) {
             fs::path preview = fs::path(store->jobDir(j.id)) / jobs::kPreviewFile;
             std::string data;
@@ -832,10 +841,10 @@ void ApiServer::Impl::getContactSheet(const httplib::Request& req, httplib::Resp
                 readArtifact(j.id, jobs::kPreviewFile, data))
                 jobs::writeFileAtomic(preview.string(), data);
             previews.push_back(preview.string());
-            labels.push_back(j.name);
+            names.push_back(j.name);
         }
         std::string err;
-        if (!writeContactSheet(previews, labels, sheet.string(), 192, err))
+        if (!writeCatalogContactSheet(previews, names, captions, sheet.string(), err))
             return sendError(res, 500, "contact sheet failed: " + err);
     }
     if (!sendFile(res, sheet.string(), "image/png"))

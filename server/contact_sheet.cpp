@@ -1,61 +1,32 @@
-// Contact sheet composition with OpenImageIO's ImageBufAlgo (resize, paste, render_text).
+// Captions for the server's contact sheet; the composition is the library's, shared with the CLI.
 #include "server/contact_sheet.h"
 
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
+#include "engine/analysis/contact_sheet.h"
 
-#include <algorithm>
-#include <cmath>
-#include <filesystem>
+#include <exception>
 
 namespace gpm::server {
 
-using namespace OIIO;
+std::string catalogItemCaption(const std::string& name,
+                               const std::vector<std::pair<std::string, std::string>>& overrides) {
+    std::string s = name;
+    for (auto& [k, v] : overrides) s += "; " + k + "=" + v;
+    return s;
+}
 
-bool writeContactSheet(const std::vector<std::string>& previews,
-                       const std::vector<std::string>& labels, const std::string& outPath, int tile,
-                       std::string& error) {
-    const int n = int(previews.size());
-    if (n == 0) {
-        error = "no items";
-        return false;
+bool writeCatalogContactSheet(const std::vector<std::string>& previews,
+                              const std::vector<std::string>& names, const nlohmann::json& captions,
+                              const std::string& outPath, std::string& error) {
+    std::vector<std::string> text;
+    for (auto& n : names) {
+        auto it = captions.is_object() ? captions.find(n) : captions.end();
+        text.push_back(it != captions.end() && it->is_string() ? it->get<std::string>() : n);
     }
-    const int pad = 8;
-    const int cols = int(std::ceil(std::sqrt(double(n))));
-    const int rows = (n + cols - 1) / cols;
-    const int cell = tile + pad;
-    ImageSpec spec(cols * cell + pad, rows * cell + pad, 3, TypeDesc::FLOAT);
-    ImageBuf sheet(spec);
-    const float bg[3] = {0.08f, 0.08f, 0.08f};
-    ImageBufAlgo::fill(sheet, bg);
-    for (int i = 0; i < n; ++i) {
-        const int x0 = pad + (i % cols) * cell, y0 = pad + (i / cols) * cell;
-        ImageBuf src(previews[i]);
-        if (!std::filesystem::exists(previews[i]) || !src.read(0, 0, true, TypeDesc::FLOAT))
-            continue;
-        const ImageSpec& s = src.spec();
-        if (s.width <= 0 || s.height <= 0) continue;
-        const double scale = std::min(double(tile) / s.width, double(tile) / s.height);
-        const int w = std::max(1, int(s.width * scale)), h = std::max(1, int(s.height * scale));
-        ImageBuf rgb = s.nchannels >= 3 ? ImageBufAlgo::channels(src, 3, {0, 1, 2})
-                                        : ImageBufAlgo::channels(src, 3, {0, 0, 0});
-        ImageBuf fitted = ImageBufAlgo::resize(rgb, "", 0, ROI(0, w, 0, h, 0, 1, 0, 3));
-        ImageBufAlgo::paste(sheet, x0 + (tile - w) / 2, y0 + (tile - h) / 2, 0, 0, fitted);
-        if (i < int(labels.size())) {
-            // Labels need a font; without one the sheet is still complete.
-            const float white[3] = {1, 1, 1};
-            ImageBufAlgo::render_text(sheet, x0 + 4, y0 + tile - 6, labels[i], 14, "", white);
-        }
-    }
-    std::string tmp = outPath + ".tmp.png";
-    if (!sheet.write(tmp, TypeDesc::UINT8)) {
-        error = sheet.geterror();
-        return false;
-    }
-    std::error_code ec;
-    std::filesystem::rename(tmp, outPath, ec);
-    if (ec) {
-        error = ec.message();
+    try {
+        // 256 px tiles as `gpm catalog` writes, so both sheets read the same.
+        writeCaptionedContactSheet(previews, text, outPath, 256);
+    } catch (const std::exception& e) {
+        error = e.what();
         return false;
     }
     return true;

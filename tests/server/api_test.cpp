@@ -4,6 +4,9 @@
 #include "tests/jobs/fake_backend.h"
 #include "tests/server/test_util.h"
 
+#include "engine/analysis/contact_sheet.h"
+
+#include <OpenImageIO/imagebuf.h>
 #include <gtest/gtest.h>
 #include <httplib.h>
 #include <yaml-cpp/yaml.h>
@@ -11,6 +14,7 @@
 #include <set>
 #include <thread>
 
+namespace fs = std::filesystem;
 using nlohmann::json;
 using namespace gpm;
 
@@ -62,6 +66,38 @@ bool waitState(httplib::Client& c, const std::string& id, const std::string& sta
             return r && r->status == 200 && body(r)["state"] == state;
         },
         seconds);
+}
+
+// The catalog sheet is the CLI's captioned one: 256 px tiles in a 2x2 grid for 3 items, each with
+// a caption strip below it (the sheet is taller than an uncaptioned grid, the strip has text, and
+// the empty tile above it has none: no label is drawn over the image).
+void expectCaptionedSheet(const std::string& pngBytes, int items, const fs::path& dir) {
+    ASSERT_EQ(items, 3);
+    fs::path file = dir / "sheet.png";
+    std::ofstream(file, std::ios::binary) << pngBytes;
+    OIIO::ImageBuf img(file.string());
+    ASSERT_TRUE(img.read(0, 0, true, OIIO::TypeDesc::FLOAT)) << img.geterror();
+    const int tile = 256, pad = 8, captionH = 36;
+    ASSERT_EQ(img.spec().width, 2 * (tile + pad) + pad);
+    ASSERT_EQ(img.spec().height, 2 * (tile + captionH + pad) + pad); // uncaptioned: 2 * 264 + 8
+    if (gpm::reportFontPath().empty()) return; // no DejaVu font: the library leaves text out
+    auto brightIn = [&](int x0, int y0, int w, int h) {
+        int n = 0;
+        for (int y = y0; y < y0 + h; ++y)
+            for (int x = x0; x < x0 + w; ++x) {
+                float p[3];
+                img.getpixel(x, y, p, 3);
+                n += p[0] > 0.5f ? 1 : 0; // background is 0.1, text 0.95
+            }
+        return n;
+    };
+    for (int i = 0; i < items; ++i) {
+        const int x0 = pad + (i % 2) * (tile + pad), y0 = pad + (i / 2) * (tile + captionH + pad);
+        EXPECT_GT(brightIn(x0, y0 + tile, tile, captionH), 50) << "no caption under item " << i;
+        EXPECT_EQ(brightIn(x0, y0, tile, tile), 0) << "text over the empty tile of item " << i;
+    }
+    // The fourth cell of the grid is unused: no caption.
+    EXPECT_EQ(brightIn(pad + tile + pad, pad + tile + captionH + pad + tile, tile, captionH), 0);
 }
 
 } // namespace
@@ -332,5 +368,12 @@ TEST(Api, CatalogMakesOneJobPerItemAndACombinedTable) {
     auto png = c.Get("/v1/catalogs/" + id + "/contact.png");
     ASSERT_EQ(png->status, 200) << png->body;
     EXPECT_EQ(png->body.substr(1, 3), "PNG");
+    expectCaptionedSheet(png->body, 3, s.dir.path);
+    // The captions name the item and the values its matrix set, as `gpm catalog` does.
+    std::string captions;
+    for (auto& e : fs::recursive_directory_iterator(s.dir.path / "data"))
+        if (e.path().filename() == "captions.json") captions = test::readAll(e.path());
+    EXPECT_EQ(json::parse(captions, nullptr, false)["fakecat-spp2"], "fakecat-spp2; render.spp=2")
+        << captions;
     EXPECT_EQ(c.Post("/v1/catalogs", "items: zero\n", "application/yaml")->status, 400);
 }
