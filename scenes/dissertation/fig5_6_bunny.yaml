@@ -1,6 +1,8 @@
 # Fig. 5.6: the glass bunny (69,451 faces, scenes/data/bunny.ply: render with
 # --allow-paths scenes/data; `gpm reproduce` passes it) in the box of fig. 5.1; the LOD curve is
-# grouping.caustic_lod_csv in its stats.
+# grouping.caustic_lod_csv in its stats. bunny.ply is wound inward (signed volume < 0) and the
+# engine takes windings as outward, so until the file is reversed this bunny renders as air in
+# glass (docs/gpm.md decision 7 measures both).
 version: 1
 name: fig5_6_bunny
 render:
