@@ -10,7 +10,9 @@ namespace gpm::server {
 std::string catalogItemCaption(const std::string& name,
                                const std::vector<std::pair<std::string, std::string>>& overrides) {
     std::string s = name;
-    for (auto& [k, v] : overrides) s += "; " + k + "=" + v;
+    // Generated names already spell the values ("cat_ball.radius=0.2"): not twice.
+    for (auto& [k, v] : overrides)
+        if (name.find(k + "=" + v) == std::string::npos) s += "; " + k + "=" + v;
     return s;
 }
 

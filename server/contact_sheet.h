@@ -10,7 +10,8 @@
 
 namespace gpm::server {
 
-// "name; key=value; ..." for a catalog item: the name, then the overrides the matrix applied.
+// "name; key=value; ..." for a catalog item: the name, then the overrides the matrix applied
+// that the name does not already spell.
 std::string catalogItemCaption(const std::string& name,
                                const std::vector<std::pair<std::string, std::string>>& overrides);
 

@@ -1,6 +1,7 @@
 // The HTTP layer in-process with a fake backend: routes vs the OpenAPI document, error shapes,
 // limits, auth, idempotency, paging, cancel, stats formats, metrics, catalogs.
 #include "server/api_server.h"
+#include "server/contact_sheet.h"
 #include "tests/jobs/fake_backend.h"
 #include "tests/server/test_util.h"
 
@@ -322,6 +323,14 @@ TEST(Api, QueueFullAnswers503WithRetryAfter) {
     EXPECT_NE(c.Get("/v1/jobs/" + ids[0] + "/log")->body.find("canceled"), std::string::npos);
     c.Post("/v1/jobs/" + ids[1] + "/cancel", "", "text/plain");
     ASSERT_TRUE(waitState(c, ids[1], "canceled", 3));
+}
+
+TEST(Api, CatalogCaptionsNameTheItemAndItsMatrixValuesOnce) {
+    EXPECT_EQ(server::catalogItemCaption("front", {{"render.spp", "2"}, {"ball.radius", "0.3"}}),
+              "front; render.spp=2; ball.radius=0.3");
+    EXPECT_EQ(server::catalogItemCaption("radii_ball.radius=0.2", {{"ball.radius", "0.2"}}),
+              "radii_ball.radius=0.2");
+    EXPECT_EQ(server::catalogItemCaption("plain", {}), "plain");
 }
 
 TEST(Api, ListIsPagedAndFiltered) {
