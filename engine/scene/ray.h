@@ -3,6 +3,7 @@
 
 #include "engine/core/math.h"
 
+#include <cmath>
 #include <cstdint>
 #include <limits>
 
@@ -32,17 +33,38 @@ struct Hit {
     float pError = 0;                   // absolute bound on the error of p (used by ray spawning)
 };
 
-// Moves p off the surface along ±ng, to the side `dir` leaves towards, by a bound proportional to
-// the magnitude of p (~1e-5 relative, about 170 float ulps), so a spawned ray neither re-hits its
-// own facet nor tunnels through a thin part. Scale independent: no fixed epsilon.
+namespace detail {
+constexpr float kOffsetMinCos = 0.125f;
+// The grazing case of offsetRayOrigin, out of line so the common case inlines.
+[[gnu::noinline, gnu::cold]] inline Vec3f offsetGrazing(const Vec3f& p, const Vec3f& ng,
+                                                        const Vec3f& dir, float d, float c) {
+    float len = std::sqrt(dot(dir, dir));
+    Vec3f side = c < 0 ? -ng : ng;
+    if (!(len > 0)) return p + side * d;
+    // w·d of the clearance along the ray, the rest along ±ng: always d clear of the plane.
+    float w = std::abs(c) / (kOffsetMinCos * len);
+    return p + dir * (d / (kOffsetMinCos * len)) + side * (d * (1.0f - w));
+}
+} // namespace detail
+
+// Moves p off the surface, to the side `dir` leaves towards, until it is a bound d clear of the
+// plane: d is proportional to the magnitude of p (~1e-5 relative, about 170 float ulps) or the
+// hit's own error bound, so a spawned ray neither re-hits its own facet nor tunnels through a thin
+// part. Scale independent: no fixed epsilon.
+// The move is along the ray itself, not along ±ng: at a convex edge sharper than 90° (a pear's
+// tip) a step along -ng from a hit on the edge leaves the solid through the neighbouring facet,
+// while the ray's own line stays inside it whenever the ray really enters there. Only grazing
+// rays (|cos| < 1/8) blend towards ±ng, so the skipped stretch of the ray stays below 8·d.
 inline Vec3f offsetRayOrigin(const Vec3f& p, const Vec3f& ng, const Vec3f& dir,
                              float absError = 0.0f) {
     constexpr float kRelative = 1e-5f;
+    constexpr float k2 = detail::kOffsetMinCos * detail::kOffsetMinCos;
     float d = std::max(kRelative * maxComponent(vabs(p)), absError);
     // A tiny floor for p at the origin: denormal-safe and far below any geometric feature.
     d = std::max(d, 1e-30f);
-    Vec3f off = ng * d;
-    return dot(dir, ng) < 0 ? p - off : p + off;
+    float c = dot(dir, ng); // dir need not be unit
+    if (c * c >= k2 * dot(dir, dir) && c != 0) return p + dir * (d / std::abs(c));
+    return detail::offsetGrazing(p, ng, dir, d, c);
 }
 // Preferred form: uses the hit's own error bound (which accounts for the triangle's vertex
 // magnitudes, so points near the world origin are safe too).

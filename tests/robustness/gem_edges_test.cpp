@@ -164,13 +164,9 @@ TEST(GemEdgeRaysSpawned, BrilliantAndEmeraldNeverReEnter) {
     raysThroughVerticesAndEdges(GemCut::Brilliant, true);
     raysThroughVerticesAndEdges(GemCut::Emerald, true);
 }
-// Known bug (engine/scene/ray.h offsetRayOrigin, reported, not fixed here): at the pear's tip the
-// girdle facets meet at a dihedral angle under 90°, so the origin offset along -ng of the facet
-// hit lies outside the neighbouring facet; the spawned ray then "enters" the stone a second time
-// (hits: enter, enter, leave), which flips the medium a refracted path believes it is in.
-// Reproducer: GPM_DEBUG_LEAKS=1 robustness_tests --gtest_also_run_disabled_tests
-//   --gtest_filter='*PearTip*' (16 of 3096 rays, all entering at the tip x ≈ +0.8).
-TEST(GemEdgeRaysSpawned, DISABLED_PearTipSpawnedRayDoesNotReEnter) {
+// At the pear's tip the girdle facets meet at under 90°: a spawned origin that stepped along -ng
+// of the facet hit would lie outside the neighbouring facet and the ray would "enter" twice.
+TEST(GemEdgeRaysSpawned, PearTipSpawnedRayDoesNotReEnter) {
     raysThroughVerticesAndEdges(GemCut::Pear, true);
 }
 
