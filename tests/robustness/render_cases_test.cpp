@@ -6,11 +6,13 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <variant>
 
 using namespace gpm;
 using gpm::test::badPixels;
@@ -45,6 +47,14 @@ std::string trapScene(const std::string& integrator, uint32_t maxDepth, const st
            "[4, -2, -4]]}\n";
 }
 
+// A string stat ("" when absent or not a string).
+std::string stopOf(const RenderStats& st, const std::string& key) {
+    const RenderStats::Entry* e = st.find("photons", key);
+    if (!e) return "";
+    const std::string* v = std::get_if<std::string>(&e->value);
+    return v ? *v : "";
+}
+
 } // namespace
 
 TEST(TotalInternalReflection, CameraInsideAHighIorCubeWith20000BouncesIsFinite) {
@@ -62,19 +72,37 @@ TEST(TotalInternalReflection, CameraInsideAHighIorCubeWith20000BouncesIsFinite) 
     EXPECT_GT(rays, 64.0 * 1000);
 }
 
-// Known problem (photon tracer, engine/integrators/photon_map, J's area; reported, not fixed
-// here): with the light inside the cube nearly every photon is trapped, none is stored, and the
-// pass keeps emitting photons of 20,000 bounces each: it ran for over 9 minutes before it was
-// stopped. Reproducer: robustness_tests --gtest_also_run_disabled_tests
-//   --gtest_filter='*PhotonsTrapped*'
-TEST(TotalInternalReflection, DISABLED_PhotonsTrappedInAHighIorCubeEndFinite) {
+// With the light inside the cube nearly every photon is trapped for all 20,000 bounces: the
+// photon passes stop at their segment budget (emission counts alone never bounded them: the
+// render ran for over 9 minutes) and say so in the stats, so the render ends in seconds.
+TEST(TotalInternalReflection, PhotonsTrappedInAHighIorCubeEndFinite) {
     std::string yaml =
         trapScene("pm", 1000, "{from: [0, 4, 5], to: [0, 0, 0], fov: 40}",
                   "  - {type: point, position: [0.1, 0.2, 0.3], color: 1, power: 30}\n",
                   ", photons: {caustic: 500, global: 500, nearest: 20}");
     SceneDesc s = parseScene(yaml);
     s.render.maxDepth = 20000;
-    renderFinite(s);
+    auto t0 = std::chrono::steady_clock::now();
+    auto r = renderFinite(s);
+    double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const RenderStats& st = r.stats;
+    std::printf("[          ] %.1f s; caustic: %s, %.0f emitted, %.0f stored, %.0f segments; "
+                "global: %s, %.0f emitted, %.0f stored, %.0f segments\n",
+                wall, stopOf(st, "caustic_stop").c_str(), st.number("photons", "caustic_emitted"),
+                st.number("photons", "caustic_stored"), st.number("photons", "caustic_segments"),
+                stopOf(st, "global_stop").c_str(), st.number("photons", "global_emitted"),
+                st.number("photons", "global_stored"), st.number("photons", "global_segments"));
+    EXPECT_LT(wall, sanitized() ? 300.0 : 60.0); // sanitizers run ~5-10x slower
+    EXPECT_EQ(stopOf(st, "caustic_stop"), "segment_budget");
+    EXPECT_EQ(stopOf(st, "global_stop"), "segment_budget");
+    EXPECT_GT(st.number("photons", "caustic_emitted"), 0);
+    // Each pass stops within its budget plus one small batch of whole photons.
+    EXPECT_LT(st.number("photons", "caustic_segments"), 2.0 * double(1 << 24));
+    EXPECT_LT(st.number("photons", "global_segments"), 2.0 * double(1 << 24));
+    int budgetWarnings = 0;
+    for (const std::string& w : st.warnings())
+        if (w.find("stopped at its budget") != std::string::npos) ++budgetWarnings;
+    EXPECT_EQ(budgetWarnings, 2);
 }
 
 // The same trap with a bounded depth: the photon pass ends, the image is finite.

@@ -10,7 +10,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <functional>
+#include <string>
+#include <utility>
 
 namespace gpm {
 
@@ -22,6 +25,14 @@ constexpr uint64_t kPhotonStream = 0x50484f54u;  // "PHOT": the global pass
 constexpr uint64_t kCausticStream = 0x43415553u; // "CAUS": the targeted caustic pass
 constexpr uint32_t kChunk = 1024;                // photons per parallel task
 constexpr uint64_t kHopeless = 4000000;          // emitted photons after which an empty map stops
+// Automatic segment budget of a pass: kSegmentsPerTarget per requested photon (the emission cap,
+// 1000 photons per requested one, at 16 segments each), at least kMinSegments. The example scenes
+// trace 4-40 segments per requested photon (docs/robustness.md), so only passes whose photons
+// are trapped for thousands of bounces reach it.
+constexpr uint64_t kSegmentsPerTarget = 16384;
+constexpr uint64_t kMinSegments = 1ull << 24;
+// Smallest batch once the budget is nearly spent (bounds the overshoot to kMinBatch · maxDepth).
+constexpr uint64_t kMinBatch = 64;
 
 struct Sphere {
     Vec3f c;
@@ -256,6 +267,7 @@ struct ChunkOut {
     std::vector<Ray> rays; // PhotonTracerSettings::recordRaysOf
     uint64_t traced = 0;
     uint64_t nan = 0;
+    uint64_t segments = 0; // intersection rays traced
 };
 
 struct TraceContext {
@@ -299,6 +311,7 @@ void tracePhoton(const TraceContext& ctx, uint64_t index, ChunkOut& out) {
     for (uint32_t depth = 0; depth < st.maxDepth; ++depth) {
         Hit hit;
         if (index < st.recordRaysOf) out.rays.push_back(ray);
+        ++out.segments;
         if (!scene.intersect(ray, hit)) break;
         if (hit.light >= 0) break; // light quads are black
         if (st.recordHistories) out.history.push_back(hit.facet);
@@ -396,22 +409,30 @@ struct MapBuilder {
 
 namespace {
 
-// Emits batches into the given maps (null: not in this pass) until each holds its target, the
-// cap, or nothing reaches it. Returns photons emitted.
+// Emits batches into the given maps (null: not in this pass) until each holds its target, or the
+// pass reaches its emission cap or segment budget, or nothing reaches a map. Returns photons
+// emitted; adds the segments traced to `segments`.
 uint64_t runPass(TraceContext ctx, MapBuilder* caustic, MapBuilder* global, uint64_t cap,
-                 const RenderControl& control, PhotonPassResult& result,
+                 uint64_t segmentBudget, const RenderControl& control, PhotonPassResult& result,
                  const std::function<void(double)>& progress) {
     const PhotonTracerSettings& settings = *ctx.settings;
     const uint64_t batch = std::max<uint32_t>(settings.batchSize, kChunk);
+    const uint64_t maxPerPhoton = std::max<uint32_t>(settings.maxDepth, 1);
     std::vector<ChunkOut> chunks;
-    uint64_t emitted = 0;
+    uint64_t emitted = 0, segments = 0;
     auto accepting = [](MapBuilder* m) { return m && m->accepting(); };
-    while ((accepting(caustic) || accepting(global)) && emitted < cap) {
+    while ((accepting(caustic) || accepting(global)) && emitted < cap && segments < segmentBudget) {
         if (control.canceled()) throw RenderCanceled();
         ctx.wantCaustic = accepting(caustic);
         ctx.wantGlobal = accepting(global);
+        // A photon traces at most maxDepth segments, so a batch that fits the remaining budget
+        // at that rate overshoots it by at most kMinBatch photons. Batch sizes depend only on
+        // counts, never on timing: the maps stay deterministic.
         uint64_t n = std::min(batch, cap - emitted);
-        size_t nChunks = size_t((n + kChunk - 1) / kChunk);
+        n = std::min(n, std::max(kMinBatch, (segmentBudget - segments) / maxPerPhoton));
+        // Small batches still spread over the threads.
+        const uint64_t chunk = std::clamp<uint64_t>(n / 64, 1, kChunk);
+        size_t nChunks = size_t((n + chunk - 1) / chunk);
         chunks.resize(nChunks);
         tbb::parallel_for(tbb::blocked_range<size_t>(0, nChunks), [&](const auto& range) {
             for (size_t c = range.begin(); c != range.end(); ++c) {
@@ -419,14 +440,15 @@ uint64_t runPass(TraceContext ctx, MapBuilder* caustic, MapBuilder* global, uint
                 out.deposits.clear();
                 out.history.clear();
                 out.rays.clear();
-                out.traced = out.nan = 0;
-                uint64_t lo = emitted + c * kChunk, hi = std::min(emitted + n, lo + kChunk);
+                out.traced = out.nan = out.segments = 0;
+                uint64_t lo = emitted + c * chunk, hi = std::min(emitted + n, lo + chunk);
                 for (uint64_t i = lo; i < hi; ++i) tracePhoton(ctx, i, out);
             }
         });
         for (const ChunkOut& out : chunks) {
             result.traced += out.traced;
             result.nanPhotons += out.nan;
+            segments += out.segments;
             result.recordedRays.insert(result.recordedRays.end(), out.rays.begin(), out.rays.end());
             for (const Deposit& d : out.deposits)
                 (d.map == kCausticMap ? caustic : global)->append(d, out, settings.recordHistories);
@@ -443,8 +465,19 @@ uint64_t runPass(TraceContext ctx, MapBuilder* caustic, MapBuilder* global, uint
         }
         progress(f);
     }
-    for (MapBuilder* m : {caustic, global})
-        if (m && !m->full) m->data->emitted = emitted; // stopped by the cap (or gave up)
+    for (MapBuilder* m : {caustic, global}) {
+        if (!m || m->target == 0) continue;
+        PhotonMapData& d = *m->data;
+        if (!m->full) d.emitted = emitted; // stopped by the cap or the budget (or gave up)
+        d.stop = m->full                     ? PhotonStop::Target
+                 : m->gaveUp                 ? PhotonStop::NothingStored
+                 : segments >= segmentBudget ? PhotonStop::SegmentBudget
+                                             : PhotonStop::EmissionCap;
+        d.capped = d.stop == PhotonStop::EmissionCap || d.stop == PhotonStop::SegmentBudget;
+        d.target = m->target;
+        d.segments = segments;
+        d.segmentBudget = segmentBudget;
+    }
     return emitted;
 }
 
@@ -467,6 +500,11 @@ PhotonPassResult tracePhotons(const Scene& scene, const PhotonTracerSettings& se
             std::max<uint64_t>(1000 * std::max(settings.causticTarget, settings.globalTarget),
                                10000000ull),
             0xffffffffull);
+    // The budget follows the pass's targets (see kSegmentsPerTarget).
+    auto budget = [&](uint64_t targets) {
+        if (settings.maxSegments > 0) return settings.maxSegments;
+        return std::max(kMinSegments, kSegmentsPerTarget * targets);
+    };
     std::vector<Sphere> spheres = specularSpheres(scene);
     const double globalShare = settings.globalTarget == 0    ? 0.0
                                : settings.causticTarget == 0 ? 1.0
@@ -503,9 +541,9 @@ PhotonPassResult tracePhotons(const Scene& scene, const PhotonTracerSettings& se
                                  : std::min(cap, std::max<uint64_t>(settings.globalEmissionFactor *
                                                                         settings.globalTarget,
                                                                     1000000ull));
-        result.emitted += runPass(ctx, inPass1 ? &caustic : nullptr, &global, globalCap, control,
+        result.emitted += runPass(ctx, inPass1 ? &caustic : nullptr, &global, globalCap,
+                                  budget(global.target + (inPass1 ? caustic.target : 0)), control,
                                   result, progressFn(0, inPass1 ? 1.0 : globalShare));
-        result.global.capped = global.target > 0 && !result.global.complete;
         for (PhotonMapData* m : {&result.global, inPass1 ? &result.caustic : nullptr})
             if (m) m->powerScale = m->emitted > 0 ? result.referencePower / float(m->emitted) : 0;
         if (inPass1) result.causticReference = result.referencePower;
@@ -518,8 +556,8 @@ PhotonPassResult tracePhotons(const Scene& scene, const PhotonTracerSettings& se
             ctx.targeted = &emitter;
             ctx.stream = kCausticStream;
             ctx.invReference = 1.0f / emitter.reference();
-            result.emitted += runPass(ctx, &caustic, nullptr, cap, control, result,
-                                      progressFn(globalShare, 1.0 - globalShare));
+            result.emitted += runPass(ctx, &caustic, nullptr, cap, budget(caustic.target), control,
+                                      result, progressFn(globalShare, 1.0 - globalShare));
             result.caustic.powerScale = result.caustic.emitted > 0
                                             ? emitter.reference() / float(result.caustic.emitted)
                                             : 0;
@@ -531,6 +569,22 @@ PhotonPassResult tracePhotons(const Scene& scene, const PhotonTracerSettings& se
     return result;
 }
 
+const char* toString(PhotonStop s) {
+    switch (s) {
+    case PhotonStop::None:
+        return "none";
+    case PhotonStop::Target:
+        return "target";
+    case PhotonStop::EmissionCap:
+        return "emission_cap";
+    case PhotonStop::NothingStored:
+        return "nothing_stored";
+    case PhotonStop::SegmentBudget:
+        return "segment_budget";
+    }
+    return "none";
+}
+
 void reportPhotonPass(const PhotonPassResult& r, RenderStats& stats) {
     stats.set("photons", "emitted", int64_t(r.emitted), "photons");
     stats.set("photons", "traced", int64_t(r.traced), "photons");
@@ -539,6 +593,22 @@ void reportPhotonPass(const PhotonPassResult& r, RenderStats& stats) {
     stats.set("photons", "caustic_stored", int64_t(r.caustic.photons.size()), "photons");
     stats.set("photons", "global_emitted", int64_t(r.global.emitted), "photons");
     stats.set("photons", "global_stored", int64_t(r.global.photons.size()), "photons");
+    for (auto [name, m] : {std::pair{"caustic", &r.caustic}, std::pair{"global", &r.global}}) {
+        if (m->stop == PhotonStop::None) continue;
+        std::string key(name);
+        stats.set("photons", key + "_segments", int64_t(m->segments), "rays");
+        stats.set("photons", key + "_stop", std::string(toString(m->stop)));
+        if (m->stop != PhotonStop::SegmentBudget) continue;
+        // Say why the map is short: its photons were trapped, not merely unlucky.
+        double perPhoton = m->emitted > 0 ? double(m->segments) / double(m->emitted) : 0.0;
+        char avg[32];
+        std::snprintf(avg, sizeof avg, "%.0f", perPhoton);
+        stats.warn(
+            key + " photon pass stopped at its budget of " + std::to_string(m->segmentBudget) +
+            " traced segments: " + std::to_string(m->emitted) + " photons emitted (" + avg +
+            " segments each on average: light trapped, e.g. by total internal reflection), " +
+            std::to_string(m->photons.size()) + " of " + std::to_string(m->target) + " stored");
+    }
     stats.set("photons", "bytes_per_photon", int64_t(sizeof(Photon)), "B");
     if (r.seconds > 0)
         stats.set("photons", "photons_per_s", double(r.emitted) / r.seconds, "photons/s");

@@ -41,11 +41,25 @@ struct PhotonTracerSettings {
     uint64_t globalEmissionFactor = 25;
     // Safety cap: stop emitting after this many photons even if a map is short (reported).
     uint64_t maxEmitted = 0; // 0 = automatic: max(1000 · largest target, 10M), ≤ 2^32
+    // Work cap per pass in traced segments (intersection rays), reported when it stops a pass.
+    // Emission counts alone do not bound the work: light trapped by total internal reflection
+    // (a light inside a high-IOR stone) makes photons of maxDepth segments each.
+    uint64_t maxSegments = 0; // 0 = automatic: max(2^24, 16384 · the pass's targets)
     uint32_t batchSize = 1u << 16;
     // Benchmarks: record the rays of photons 0 .. recordRaysOf-1 of each pass (to replay them as
     // bare Embree rays). 0 = off.
     uint64_t recordRaysOf = 0;
 };
+
+// Why a map's pass stopped emitting.
+enum class PhotonStop : uint8_t {
+    None,          // no map requested
+    Target,        // the map holds its target
+    EmissionCap,   // PhotonTracerSettings::maxEmitted (or the global pass's emission factor)
+    NothingStored, // no photon reached the map after many emitted (e.g. no caustic path)
+    SegmentBudget  // PhotonTracerSettings::maxSegments: photon paths were extremely long
+};
+const char* toString(PhotonStop s);
 
 // One map as the photon pass produced it, in emission order (photons[i].index == i).
 struct PhotonMapData {
@@ -54,7 +68,11 @@ struct PhotonMapData {
     uint64_t emitted = 0;      // photons emitted while this map was being filled
     float powerScale = 0;      // watts = relativePower() · powerScale (= reference / emitted)
     bool complete = false;     // reached its target (false: stopped by the emission cap)
-    bool capped = false;       // stopped short by its pass\'s emission cap
+    bool capped = false;       // stopped short by its pass's emission cap or segment budget
+    PhotonStop stop = PhotonStop::None;
+    uint64_t target = 0;        // photons requested
+    uint64_t segments = 0;      // segments traced by the pass that filled it
+    uint64_t segmentBudget = 0; // that pass's cap on segments
     size_t bytes() const { return photons.size() * sizeof(Photon) + histories.bytes(); }
 };
 
