@@ -39,7 +39,7 @@ target_link_libraries(fuzz_sceneformat
   PRIVATE yaml-cpp OpenMeshCore spdlog::spdlog)
 
 # The HTTP layer: server/ and jobs/ without the engine backend (renders are faked by the target),
-# plus the two engine files they need (RenderStats, version).
+# plus the engine files they need (RenderStats, version, the captioned catalog contact sheet).
 file(GLOB FUZZ_SERVER_SOURCES CONFIGURE_DEPENDS ${GPM_ROOT}/server/*.cpp)
 file(GLOB FUZZ_JOBS_SOURCES CONFIGURE_DEPENDS ${GPM_ROOT}/jobs/*.cpp)
 list(FILTER FUZZ_JOBS_SOURCES EXCLUDE REGEX "engine_backend\\.cpp$")
@@ -51,7 +51,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
   ${GPM_ROOT}/server/embedded.cpp.in)
 add_library(fuzz_server STATIC ${FUZZ_SERVER_SOURCES} ${FUZZ_JOBS_SOURCES}
   ${CMAKE_CURRENT_BINARY_DIR}/embedded.cpp ${GPM_ROOT}/engine/stats.cpp
-  ${GPM_ROOT}/engine/version.cpp)
+  ${GPM_ROOT}/engine/version.cpp ${GPM_ROOT}/engine/analysis/contact_sheet.cpp)
 target_include_directories(fuzz_server PUBLIC ${GPM_ROOT})
 target_compile_definitions(fuzz_server PRIVATE GPM_VERSION="fuzz")
 target_link_libraries(fuzz_server PUBLIC fuzz_sceneformat nlohmann_json::nlohmann_json
