@@ -453,6 +453,29 @@ MeshLoadResult loadMeshFile(const std::string& path) {
     if (r.degenerateFaces)
         r.warnings.push_back(std::to_string(r.degenerateFaces) +
                              " degenerate (zero-area) face(s) removed");
+
+    // Signed volume about the centroid (so an open mesh, e.g. the holed bunny, does not depend on
+    // where the file's origin is); a flat or open sheet sums to rounding noise, so only a volume
+    // beyond a millionth of the bounding box's diagonal cubed counts as inward.
+    Vec3d centroid(0, 0, 0), lo(r.mesh.positions[0]), hi(r.mesh.positions[0]);
+    for (const Vec3f& p : r.mesh.positions) {
+        Vec3d q(p);
+        centroid = centroid + q;
+        lo = vmin(lo, q);
+        hi = vmax(hi, q);
+    }
+    centroid = centroid / double(r.mesh.positions.size());
+    for (auto& t : r.mesh.triangles) {
+        Vec3d a = Vec3d(r.mesh.positions[t[0]]) - centroid,
+              b = Vec3d(r.mesh.positions[t[1]]) - centroid,
+              c = Vec3d(r.mesh.positions[t[2]]) - centroid;
+        r.signedVolume += dot(a, cross(b, c)) / 6.0;
+    }
+    const double diagonal = length(hi - lo);
+    r.windsInward = r.signedVolume < -1e-6 * diagonal * diagonal * diagonal;
+    if (r.windsInward)
+        r.warnings.push_back("mesh winds inward (signed volume < 0): a dielectric acts as a hollow "
+                             "in glass; reverse its faces");
     return r;
 }
 

@@ -3,12 +3,22 @@
 
 #include "sceneformat/mesh_load.h"
 
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
 using namespace gpm;
 using namespace gpm::test;
 
 namespace {
 MeshLoadResult load(const std::string& name) {
     return loadMeshFile(std::string(GPM_TEST_DATA) + "/meshes/" + name);
+}
+
+bool mentionsInward(const MeshLoadResult& r) {
+    for (auto& w : r.warnings)
+        if (w.find("winds inward") != std::string::npos) return true;
+    return false;
 }
 } // namespace
 
@@ -61,6 +71,35 @@ TEST(MeshLoad, TopologyProblemsAreWarningsWithCounts) {
     EXPECT_TRUE(mentioned);
 }
 
+// tetra.off with every face reversed, far from the origin: closed, so only the winding differs.
+TEST(MeshLoad, InwardWindingIsAWarningAndKept) {
+    namespace fs = std::filesystem;
+    fs::path dir = fs::temp_directory_path() / ("gpm_mesh_load_test_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    const fs::path file = dir / "inward_tetra.obj";
+    std::ofstream(file) << "v 100 0 0\nv 101 0 0\nv 100 1 0\nv 100 0 1\n"
+                           "f 1 2 3\nf 1 4 2\nf 1 3 4\nf 2 4 3\n";
+    MeshLoadResult r = loadMeshFile(file.string());
+    fs::remove_all(dir);
+    ASSERT_TRUE(r.ok()) << (r.errors.empty() ? "" : r.errors[0]);
+    EXPECT_EQ(r.openEdges, 0u);
+    EXPECT_TRUE(r.windsInward);
+    EXPECT_NEAR(r.signedVolume, -1.0 / 6, 1e-6);
+    EXPECT_NEAR(signedVolume(r.mesh), -1.0 / 6, 1e-4); // not flipped: the file's winding stays
+    ASSERT_EQ(r.warnings.size(), 1u);
+    EXPECT_EQ(r.warnings[0], "mesh winds inward (signed volume < 0): a dielectric acts as a hollow "
+                             "in glass; reverse its faces");
+
+    // The outward files, and flat open sheets (volume zero up to rounding), do not warn.
+    for (const char* name : {"tetra.off", "cube.obj", "open_square.ply", "hexagon.obj"}) {
+        SCOPED_TRACE(name);
+        MeshLoadResult o = load(name);
+        ASSERT_TRUE(o.ok());
+        EXPECT_FALSE(o.windsInward);
+        EXPECT_FALSE(mentionsInward(o));
+    }
+}
+
 TEST(MeshLoad, UnusableFilesAreErrors) {
     EXPECT_FALSE(load("nothere.obj").ok());
     EXPECT_FALSE(load("garbage.obj").ok());
@@ -86,4 +125,8 @@ TEST(MeshLoad, StanfordBunny) {
     EXPECT_EQ(r.mesh.triangleCount() + r.degenerateFaces, 69451u);
     EXPECT_EQ(r.mesh.positions.size(), 34834u);
     EXPECT_GT(r.openEdges, 0u); // the scanned bunny has holes in its base
+    // Wound outward since its faces were reversed (it was -7.39e-4: an air bubble in glass).
+    EXPECT_GT(r.signedVolume, 7e-4);
+    EXPECT_FALSE(r.windsInward);
+    EXPECT_FALSE(mentionsInward(r));
 }
