@@ -53,26 +53,6 @@ struct StackEntry {
     float planeD2;
 };
 
-// Bounded max-heap of the k best candidates, kept in the caller's vector.
-struct KnnHeap {
-    std::vector<PhotonNeighbor>& out;
-    uint32_t k;
-    float bound; // current acceptance radius²: the cap until full, then the farthest kept
-    void offer(float d2, uint32_t slot) {
-        if (d2 > bound) return;
-        if (out.size() < k) {
-            out.push_back({d2, slot});
-            std::push_heap(out.begin(), out.end());
-            if (out.size() == k) bound = out.front().d2;
-        } else if (d2 < out.front().d2) {
-            std::pop_heap(out.begin(), out.end());
-            out.back() = {d2, slot};
-            std::push_heap(out.begin(), out.end());
-            bound = out.front().d2;
-        }
-    }
-};
-
 } // namespace
 
 void PhotonKdTree::build(std::vector<Photon> photons, uint32_t leafSize) {
@@ -119,6 +99,7 @@ size_t PhotonKdTree::nearest(const Vec3f& p, uint32_t k, float maxDist2,
         }
         for (uint32_t i = lo; i < hi; ++i) heap.offer(dist2(p, ph[i].position), i);
     }
+    heap.finish();
     return out.size();
 }
 

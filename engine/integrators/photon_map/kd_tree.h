@@ -59,26 +59,57 @@ private:
     Vec3f m_min{0, 0, 0}, m_max{0, 0, 0};
 };
 
+// Bounded max-heap of the k best candidates in the caller's vector: filled unordered until k are
+// held (then heapified once), then the farthest is replaced in one sift-down. This is about half
+// the work of pop_heap + push_heap per accepted photon, the hot loop of every photon estimate.
+struct KnnHeap {
+    std::vector<PhotonNeighbor>& out;
+    uint32_t k;
+    float bound; // current acceptance radius²: the cap until full, then the farthest kept
+    void offer(float d2, uint32_t slot) {
+        if (d2 > bound) return;
+        if (out.size() < k) {
+            out.push_back({d2, slot});
+            if (out.size() == k) {
+                std::make_heap(out.begin(), out.end());
+                bound = out.front().d2;
+            }
+            return;
+        }
+        if (!(d2 < out.front().d2)) return;
+        // Sift the new candidate down from the root.
+        PhotonNeighbor* a = out.data();
+        const size_t n = out.size();
+        size_t i = 0;
+        for (;;) {
+            size_t c = 2 * i + 1;
+            if (c >= n) break;
+            if (c + 1 < n && a[c].d2 < a[c + 1].d2) ++c;
+            if (!(d2 < a[c].d2)) break;
+            a[i] = a[c];
+            i = c;
+        }
+        a[i] = {d2, slot};
+        bound = a[0].d2;
+    }
+    // Keeps the max-heap contract when fewer than k were found.
+    void finish() {
+        if (out.size() < k) std::make_heap(out.begin(), out.end());
+    }
+};
+
 template <typename Keep>
 size_t PhotonKdTree::nearestIf(const Vec3f& p, uint32_t k, float maxDist2,
                                std::vector<PhotonNeighbor>& out, Keep&& keep) const {
     out.clear();
     if (k == 0 || m_photons.empty()) return 0;
-    float bound = maxDist2;
+    KnnHeap heap{out, k, maxDist2};
+    const float& bound = heap.bound;
     auto offer = [&](const Vec3f& x, uint32_t slot) {
         float dx = p.x - x.x, dy = p.y - x.y, dz = p.z - x.z;
         float d2 = dx * dx + dy * dy + dz * dz;
         if (d2 > bound || !keep(slot)) return;
-        if (out.size() < k) {
-            out.push_back({d2, slot});
-            std::push_heap(out.begin(), out.end());
-            if (out.size() == k) bound = out.front().d2;
-        } else if (d2 < out.front().d2) {
-            std::pop_heap(out.begin(), out.end());
-            out.back() = {d2, slot};
-            std::push_heap(out.begin(), out.end());
-            bound = out.front().d2;
-        }
+        heap.offer(d2, slot);
     };
     const Photon* ph = m_photons.data();
     struct Entry {
@@ -109,6 +140,7 @@ size_t PhotonKdTree::nearestIf(const Vec3f& p, uint32_t k, float maxDist2,
         }
         for (uint32_t i = lo; i < hi; ++i) offer(ph[i].position, i);
     }
+    heap.finish();
     return out.size();
 }
 
