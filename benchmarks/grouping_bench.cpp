@@ -101,10 +101,10 @@ static void BM_GroupQuery(benchmark::State& state) {
         Vec3f q(10 * u(rng), 0, 10 * u(rng));
         found += map.gather(q, {0, 1, 0}, 50, INFINITY, out);
     }
-    auto& k = map.counters();
-    double nq = double(k.queries.load());
-    state.counters["nodes_per_query"] = double(k.nodesVisited.load()) / nq;
-    state.counters["boundary_tests_per_query"] = double(k.boundaryTests.load()) / nq;
+    const GroupQueryCounters k = map.counters();
+    double nq = double(k.queries);
+    state.counters["nodes_per_query"] = double(k.nodesVisited) / nq;
+    state.counters["boundary_tests_per_query"] = double(k.boundaryTests) / nq;
     state.counters["photons_per_query"] = double(found) / double(state.iterations());
     state.SetItemsProcessed(state.iterations());
 }
@@ -164,10 +164,10 @@ static void BM_EstimateGroupedVsPlain(benchmark::State& state) {
         }
     }
     benchmark::DoNotOptimize(sum);
-    auto& k = map.counters();
-    double nq = std::max(1.0, double(k.queries.load()));
-    state.counters["candidates_per_query"] = double(k.nodesVisited.load()) / nq;
-    state.counters["struck_per_query"] = double(k.groupsStruck.load()) / nq;
+    const GroupQueryCounters k = map.counters();
+    double nq = std::max(1.0, double(k.queries));
+    state.counters["candidates_per_query"] = double(k.nodesVisited) / nq;
+    state.counters["struck_per_query"] = double(k.groupsStruck) / nq;
     state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_EstimateGroupedVsPlain)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Unit(benchmark::kMicrosecond);

@@ -69,8 +69,8 @@ const std::vector<std::string> kTopKeys = {"version",   "name",   "render", "cam
 const std::vector<std::string> kRenderKeys = {"integrator", "width",    "height",  "spp",
                                               "max_depth",  "seed",     "threads", "spectral",
                                               "photons",    "grouping", "aovs"};
-const std::vector<std::string> kPhotonKeys = {"caustic",    "global", "nearest",
-                                              "max_radius", "kernel", "final_gather"};
+const std::vector<std::string> kPhotonKeys = {"caustic", "global",       "nearest",    "max_radius",
+                                              "kernel",  "final_gather", "pixel_reuse"};
 const std::vector<std::string> kGroupingKeys = {"min_photons", "valid_fraction", "simplify_step",
                                                 "boundary_m", "maps"};
 const std::vector<std::string> kIntegrators = {"gpm", "pm", "pt"};
@@ -100,6 +100,8 @@ void parsePhotons(const YAML::Node& n, Reader& rd, PhotonSettings& p) {
     }
     if (rebind(v, Reader::get(n, "final_gather")).IsDefined())
         rd.readU32(v, base + ".final_gather", p.finalGather, 0, 65536);
+    if (rebind(v, Reader::get(n, "pixel_reuse")).IsDefined())
+        rd.readFloat(v, base + ".pixel_reuse", p.pixelReuse, Range::closed(0, 1));
 }
 
 void parseGrouping(const YAML::Node& n, Reader& rd, GroupingSettings& g) {

@@ -99,7 +99,8 @@ std::string printScene(const SceneDesc& s) {
              {"nearest", std::to_string(r.photons.nearest)},
              {"max_radius", fmtNum(r.photons.maxRadius)},
              {"kernel", toString(r.photons.kernel)},
-             {"final_gather", std::to_string(r.photons.finalGather)}});
+             {"final_gather", std::to_string(r.photons.finalGather)},
+             {"pixel_reuse", fmtNum(r.photons.pixelReuse)}});
     const GroupingSettings& g = r.grouping;
     // An empty maps list is not valid input: a scene grouping nothing prints no maps key.
     std::string maps = g.groupCaustic && g.groupGlobal ? "[caustic, global]"

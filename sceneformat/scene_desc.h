@@ -28,6 +28,10 @@ struct PhotonSettings {
     float maxRadius = 0.0f;     // 0 = no cap
     KernelKind kernel = KernelKind::Silverman;
     uint32_t finalGather = 0;   // gather rays per query; 0 = read the global map directly
+    // The samples of one pixel share a photon estimate made within this share of its radius, on
+    // the same facet and side (and, for grouped maps, the same struck groups); 0 = every sample
+    // makes its own (docs/photon-mapping.md, "pixel reuse").
+    float pixelReuse = 0.1f;
     bool operator==(const PhotonSettings&) const = default;
 };
 

@@ -20,6 +20,16 @@ inline double cross2(P2 a, P2 b) {
 inline P2 sub(P2 a, P2 b) {
     return {a.x - b.x, a.y - b.y};
 }
+// A monotone function of the polar angle of (x, y) over [0, 2π), with values in [0, 4): the
+// boundary's sector search compares these instead of atan2 angles (several times cheaper).
+template <typename T>
+inline T pseudoAngle(T x, T y) {
+    T ax = std::abs(x), ay = std::abs(y), s = ax + ay;
+    if (!(s > 0)) return 0;
+    T t = ay / s;
+    if (y >= 0) return x >= 0 ? t : 2 - t;
+    return x < 0 ? 2 + t : 4 - t;
+}
 inline double wrapAngle(double a) {
     a = std::fmod(a, kTwoPi);
     if (a < 0) a += kTwoPi;
@@ -188,7 +198,7 @@ GroupBoundary GroupBoundary::build(std::span<const Vec3f> points, const Vec3f& n
         size_t k = size_t(st[s]);
         P2 p = pt(k);
         b.m_verts.push_back({float(p.x), float(p.y)});
-        b.m_angles.push_back(float(rel[k]));
+        b.m_angles.push_back(float(rel[k])); // real angles here; pseudo-angles below
         b.m_edge.push_back(st[(s + 1) % st.size()] >= 0);
     }
     if (b.m_verts.size() < 2) {
@@ -197,6 +207,16 @@ GroupBoundary GroupBoundary::build(std::span<const Vec3f> points, const Vec3f& n
         return b;
     }
     b.m_angle0 = float(phi0);
+    b.m_cos0 = float(std::cos(phi0)), b.m_sin0 = float(std::sin(phi0));
+    // The vertices' pseudo-angles, from their coordinates rotated the way contains2d rotates a
+    // query (V1 at exactly 0; kept non-decreasing against rounding).
+    for (size_t i = 0; i < b.m_verts.size(); ++i) {
+        Vec2f v = b.m_verts[i];
+        float x = v.x * b.m_cos0 + v.y * b.m_sin0, y = -v.x * b.m_sin0 + v.y * b.m_cos0;
+        float pa = i == 0 ? 0.0f : pseudoAngle(x, y);
+        if (i > 0 && b.m_angles[i] < 1e-6f) pa = 0; // a vertex at V1's own angle
+        b.m_angles[i] = i == 0 ? 0.0f : std::max(pa, b.m_angles[i - 1]);
+    }
     b.m_kind = Kind::Polygon;
     return b;
 }
@@ -223,9 +243,8 @@ bool GroupBoundary::contains2d(Vec2f q) const {
     // on C's side of the edge; e. no edge (a gap) means outside.
     float r2 = q.x * q.x + q.y * q.y;
     if (r2 <= m_eps * m_eps) return true; // C itself
-    double rel = wrapAngle(std::atan2(double(q.y), double(q.x)) - double(m_angle0));
-    size_t i =
-        size_t(std::upper_bound(m_angles.begin(), m_angles.end(), float(rel)) - m_angles.begin());
+    float rel = pseudoAngle(q.x * m_cos0 + q.y * m_sin0, -q.x * m_sin0 + q.y * m_cos0);
+    size_t i = size_t(std::upper_bound(m_angles.begin(), m_angles.end(), rel) - m_angles.begin());
     i = i == 0 ? m_angles.size() - 1 : i - 1;
     const Vec2f a = m_verts[i], bb = m_verts[(i + 1) % m_verts.size()];
     if (!m_edge[i]) {
@@ -273,6 +292,19 @@ std::vector<Vec2f> GroupBoundary::outline() const {
         break;
     }
     return loop;
+}
+
+float GroupBoundary::distanceToOutline(Vec2f q, std::span<const Vec2f> loop) const {
+    double best = INFINITY;
+    for (size_t i = 0; i < loop.size(); ++i) {
+        P2 a{loop[i].x, loop[i].y}, b{loop[(i + 1) % loop.size()].x, loop[(i + 1) % loop.size()].y};
+        P2 e = sub(b, a), w = sub(P2{q.x, q.y}, a);
+        double ee = e.x * e.x + e.y * e.y;
+        double t = ee > 0 ? std::clamp((w.x * e.x + w.y * e.y) / ee, 0.0, 1.0) : 0.0;
+        double dx = w.x - t * e.x, dy = w.y - t * e.y;
+        best = std::min(best, dx * dx + dy * dy);
+    }
+    return float(std::sqrt(best));
 }
 
 uint32_t GroupBoundary::concaveGaps() const {

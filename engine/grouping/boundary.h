@@ -41,6 +41,9 @@ public:
 
     bool contains(const Vec3f& x) const { return contains2d(m_plane.project(x)); }
     bool contains2d(Vec2f q) const;
+    // The distance from q to the outline (loop: outline(), passed in so a caller testing many
+    // points builds it once). For the grid's per-cell classification.
+    float distanceToOutline(Vec2f q, std::span<const Vec2f> loop) const;
 
     Kind kind() const { return m_kind; }
     const BoundaryPlane& plane() const { return m_plane; }
@@ -60,12 +63,14 @@ private:
     Kind m_kind = Kind::Empty;
     BoundaryPlane m_plane;
     uint32_t m_pivot = 0;
-    // Polygon: vertex i at m_verts[i], polar angle relative to V1 in m_angles (ascending from 0);
+    // Polygon: vertex i at m_verts[i], its polar angle relative to V1 in m_angles as a pseudo-angle
+    // in [0, 4) (a monotone stand-in for the angle that needs no atan2; ascending from 0);
     // m_edge[i]: an edge joins vertex i to vertex i+1 (cyclic); otherwise the loop goes via C.
     std::vector<Vec2f> m_verts;
     std::vector<float> m_angles;
     std::vector<uint8_t> m_edge;
-    float m_angle0 = 0; // absolute polar angle of V1
+    float m_angle0 = 0;            // absolute polar angle of V1
+    float m_cos0 = 1, m_sin0 = 0; // its cosine and sine: rotating by -angle0 puts V1 at angle 0
     float m_window = 0; // the angular window of the scan
     float m_eps = 0;    // position tolerance
     // Strip: segment a-b, half-width; Disk: radius in m_halfWidth.

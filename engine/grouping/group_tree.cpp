@@ -11,6 +11,8 @@ namespace gpm {
 void GroupedPhotonMap::build(std::span<const Photon> photons, std::span<const Vec3f> normals,
                              const Clustering& c, float powerScale,
                              const GroupMapSettings& settings) {
+    static std::atomic<uint64_t> builds{0};
+    m_generation = ++builds;
     m_settings = settings;
     m_powerScale = powerScale;
     m_groups.clear();
@@ -120,8 +122,7 @@ void GroupedPhotonMap::absorbNoise(std::span<const Photon> photons, std::span<co
         }
     });
     // These were build-time queries: the counters are for the render pass.
-    m_counters.queries = 0, m_counters.nodesVisited = 0, m_counters.sphereTests = 0;
-    m_counters.sideRejects = 0, m_counters.boundaryTests = 0, m_counters.groupsStruck = 0;
+    m_counters.clear();
     std::vector<std::vector<Photon>> extra(m_groups.size());
     for (size_t k = 0; k < noise.size(); ++k)
         if (target[k] >= 0) {
@@ -134,6 +135,7 @@ void GroupedPhotonMap::absorbNoise(std::span<const Photon> photons, std::span<co
             std::vector<Photon> all = m_groups[g].tree.photons();
             all.insert(all.end(), extra[g].begin(), extra[g].end());
             m_groups[g].tree.build(std::move(all));
+            m_hdr[g].photons = uint32_t(m_groups[g].tree.size());
         }
     });
     m_photonCount += m_absorbed.size();
@@ -163,21 +165,46 @@ float GroupedPhotonMap::buildNodes(size_t lo, size_t hi, int depth) {
     return r;
 }
 
-bool GroupedPhotonMap::accepts(const PhotonGroup& g, const Vec3f& p, const Vec3f& n,
-                               bool count) const {
+bool GroupedPhotonMap::accepts(uint32_t gi, const Vec3f& p, const Vec3f& n, Tally* tally,
+                               bool skipBoundary) const {
+    const GroupHeader& h = m_hdr[gi];
     // 1. the bounding sphere
-    if (lengthSquared(p - g.center) > g.radius * g.radius) return false;
-    if (count) m_counters.sphereTests.fetch_add(1, std::memory_order_relaxed);
+    if (lengthSquared(p - h.center) > h.radius2) return false;
+    if (tally) ++tally->sphere;
     // 2. the surface side: same orientation and on the group's plane (no leak through a wall)
-    float tol = m_settings.planeTolerance * g.radius + 1e-5f * (1 + maxComponent(vabs(p)));
-    if (dot(g.normal, n) < m_settings.minNormalCos ||
-        std::abs(g.boundary.plane().height(p)) > tol) {
-        if (count) m_counters.sideRejects.fetch_add(1, std::memory_order_relaxed);
+    float tol = h.planeTol + 1e-5f * (1 + maxComponent(vabs(p)));
+    if (dot(h.normal, n) < m_settings.minNormalCos || std::abs(dot(p, h.normal) - h.planeD) > tol) {
+        if (tally) ++tally->side;
         return false;
     }
     // 3. the polygonal boundary
-    if (count) m_counters.boundaryTests.fetch_add(1, std::memory_order_relaxed);
-    return g.boundary.contains(p);
+    if (skipBoundary) return true;
+    if (tally) ++tally->boundary;
+    return m_groups[gi].boundary.contains(p);
+}
+
+void GroupedPhotonMap::addTally(const Tally& t, uint64_t visited, size_t struck) const {
+    GroupQueryCounters& c = m_counters.local();
+    ++c.queries;
+    c.nodesVisited += visited;
+    c.sphereTests += t.sphere;
+    c.sideRejects += t.side;
+    c.boundaryTests += t.boundary;
+    c.groupsStruck += struck;
+}
+
+GroupQueryCounters& GroupQueryCounters::operator+=(const GroupQueryCounters& o) {
+    queries += o.queries, nodesVisited += o.nodesVisited, sphereTests += o.sphereTests;
+    sideRejects += o.sideRejects, boundaryTests += o.boundaryTests, groupsStruck += o.groupsStruck;
+    coverageQueries += o.coverageQueries, coverageMicros += o.coverageMicros;
+    coverageClamped += o.coverageClamped;
+    return *this;
+}
+
+GroupQueryCounters GroupedPhotonMap::counters() const {
+    GroupQueryCounters sum;
+    for (const GroupQueryCounters& c : m_counters) sum += c;
+    return sum;
 }
 
 void GroupedPhotonMap::struckGroupsTree(const Vec3f& p, const Vec3f& n,
@@ -185,6 +212,7 @@ void GroupedPhotonMap::struckGroupsTree(const Vec3f& p, const Vec3f& n,
     out.clear();
     if (m_nodes.empty()) return;
     uint64_t visited = 0;
+    Tally tally;
     // Explicit stack of [lo, hi) ranges (depth <= log2(groups) + 1).
     struct Range {
         uint32_t lo, hi;
@@ -205,7 +233,7 @@ void GroupedPhotonMap::struckGroupsTree(const Vec3f& p, const Vec3f& n,
         ++visited;
         // The first-layer test (centre within the largest radius) is implied by the sphere test.
         if (lengthSquared(p - nd.p) <= nd.radius * nd.radius &&
-            accepts(m_groups[nd.group], p, n, true))
+            accepts(nd.group, p, n, &tally))
             out.push_back(nd.group);
         if (nd.axis == 3) continue;
         float d = p[nd.axis] - nd.p[nd.axis];
@@ -213,16 +241,14 @@ void GroupedPhotonMap::struckGroupsTree(const Vec3f& p, const Vec3f& n,
         push(mid + 1, rg.hi, std::max(0.0f, -d));
     }
     std::sort(out.begin(), out.end());
-    m_counters.queries.fetch_add(1, std::memory_order_relaxed);
-    m_counters.nodesVisited.fetch_add(visited, std::memory_order_relaxed);
-    m_counters.groupsStruck.fetch_add(out.size(), std::memory_order_relaxed);
+    addTally(tally, visited, out.size());
 }
 
 void GroupedPhotonMap::struckGroupsLinear(const Vec3f& p, const Vec3f& n,
                                           std::vector<uint32_t>& out) const {
     out.clear();
     for (uint32_t g = 0; g < m_groups.size(); ++g)
-        if (accepts(m_groups[g], p, n, false)) out.push_back(g);
+        if (accepts(g, p, n, nullptr)) out.push_back(g);
 }
 
 size_t GroupedPhotonMap::gatherFromGroupTrees(std::span<const uint32_t> groups, const Vec3f& p,
@@ -257,19 +283,45 @@ namespace {
 // The struck groups of this thread's last gather(), for kernelCoverage() at the same point.
 struct LastQuery {
     const void* map = nullptr;
-    Vec3f p{NAN, NAN, NAN};
+    uint64_t generation = 0;
+    Vec3f p{NAN, NAN, NAN}, n{NAN, NAN, NAN};
     std::vector<uint32_t> struck;
+    float maxInner = 0;
+    bool matches(const GroupedPhotonMap& m, const Vec3f& q, const Vec3f& qn) const {
+        return map == &m && generation == m.generation() && p == q && n == qn;
+    }
 };
 thread_local LastQuery t_last;
+
+// The struck groups at (p, n) on this thread: the last query's if it was the same point.
+const LastQuery& queryAt(const GroupedPhotonMap& map, const Vec3f& p, const Vec3f& n) {
+    LastQuery& last = t_last;
+    if (!last.matches(map, p, n)) {
+        map.struckGroups(p, n, last.struck, &last.maxInner);
+        last.map = &map, last.generation = map.generation(), last.p = p, last.n = n;
+    }
+    return last;
+}
+const std::vector<uint32_t>& struckAt(const GroupedPhotonMap& map, const Vec3f& p,
+                                      const Vec3f& n) {
+    return queryAt(map, p, n).struck;
+}
 } // namespace
 
 size_t GroupedPhotonMap::gather(const Vec3f& p, const Vec3f& n, uint32_t k, float maxDist2,
                                 std::vector<GatheredPhoton>& out) const {
-    LastQuery& last = t_last;
-    struckGroups(p, n, last.struck);
-    last.map = this;
-    last.p = p;
-    return gatherFrom(last.struck, p, k, maxDist2, out);
+    return gatherFrom(struckAt(*this, p, n), p, k, maxDist2, out);
+}
+
+uint64_t GroupedPhotonMap::regionKey(const Vec3f& p, const Vec3f& n) const {
+    const std::vector<uint32_t>& struck = struckAt(*this, p, n);
+    if (struck.empty()) return 0;
+    uint64_t h = 0x9e3779b97f4a7c15ull ^ struck.size();
+    for (uint32_t g : struck) {
+        h ^= g + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
+        h *= 0xff51afd7ed558ccdull;
+    }
+    return h | 1;
 }
 
 size_t GroupedPhotonMap::gatherFrom(std::span<const uint32_t> groups, const Vec3f& p, uint32_t k,
@@ -284,8 +336,8 @@ size_t GroupedPhotonMap::gatherFrom(std::span<const uint32_t> groups, const Vec3
     size_t held = 0;
     float reach2 = 0; // every struck photon lies within this of p (sphere bound): a safe cap
     for (uint32_t g : groups) {
-        held += m_groups[g].tree.size();
-        float d = length(p - m_groups[g].center) + m_groups[g].radius;
+        held += m_hdr[g].photons;
+        float d = length(p - m_hdr[g].center) + std::sqrt(m_hdr[g].radius2);
         reach2 = std::max(reach2, d * d * (1 + 1e-5f));
     }
     if (held <= 4 * size_t(k) || groups.size() == 1)
@@ -346,7 +398,7 @@ bool GroupedPhotonMap::cellOf(const Vec3f& p, uint32_t& cell) const {
 }
 
 void GroupedPhotonMap::buildGrid() {
-    m_cellStart.clear(), m_cellGroups.clear();
+    m_cellStart.clear(), m_cellGroups.clear(), m_cellInner.clear(), m_hdr.clear();
     if (m_groups.empty()) return;
     // Each group's box: its boundary outline lifted to 3-D, grown by the plane tolerance and
     // by a margin covering the boundary test's own tolerances, then clipped to the sphere's box.
@@ -372,6 +424,14 @@ void GroupedPhotonMap::buildGrid() {
         bmax = vmin(bmax + Vec3f(grow), sh + Vec3f(1e-6f * scale));
         g.boxMin = bmin, g.boxMax = bmax;
         lo = vmin(lo, bmin), hi = vmax(hi, bmax);
+    }
+    m_hdr.resize(m_groups.size());
+    for (size_t i = 0; i < m_groups.size(); ++i) {
+        const PhotonGroup& g = m_groups[i];
+        m_hdr[i] = {g.boxMin,   g.radius * g.radius,
+                    g.boxMax,   m_settings.planeTolerance * g.radius,
+                    g.center,   dot(g.boundary.plane().origin, g.normal),
+                    g.normal,   uint32_t(g.tree.size())};
     }
     Vec3f ext = hi - lo;
     float big = std::max(maxComponent(ext), 1e-6f);
@@ -401,7 +461,7 @@ void GroupedPhotonMap::buildGrid() {
             }
             entries += n;
         }
-        if (entries <= 16 * m_groups.size() + (size_t(1) << 16)) break;
+        if (entries <= 64 * m_groups.size() + (size_t(1) << 20)) break;
         cell *= 1.25f;
     }
     m_gridMin = lo;
@@ -423,42 +483,114 @@ void GroupedPhotonMap::buildGrid() {
     std::vector<uint32_t> fill(m_cellStart.begin(), m_cellStart.end() - 1);
     for (uint32_t gi = 0; gi < m_groups.size(); ++gi)
         forCells(m_groups[gi], [&](size_t c) { m_cellGroups[fill[c]++] = gi; });
+
+    // Classify every entry by the cell's projection onto the group's plane (a disk of the cell's
+    // half diagonal around the projected centre): wholly inside the boundary (kept, with how far
+    // inside: no boundary test needed), wholly outside (dropped: the group can never be struck
+    // in this cell), or across it (kept, tested). The margins exceed the boundary test's own
+    // tolerances, so a dropped or "inside" entry gives the same answer the test would.
+    m_cellInner.assign(m_cellGroups.size(), -1.0f);
+    constexpr float kOutside = -2.0f;
+    Vec3f cellSize;
+    for (int a = 0; a < 3; ++a) cellSize[a] = m_gridInv[a] > 0 ? 1.0f / m_gridInv[a] : 0.0f;
+    const float halfDiag = 0.5f * length(cellSize);
+    tbb::parallel_for(tbb::blocked_range<uint32_t>(0, uint32_t(m_groups.size()), 8),
+                      [&](const auto& r) {
+        for (uint32_t gi = r.begin(); gi != r.end(); ++gi) {
+            const PhotonGroup& g = m_groups[gi];
+            if (g.boundary.kind() == GroupBoundary::Kind::Empty) continue;
+            const std::vector<Vec2f> loop = g.boundary.outline();
+            if (loop.size() < 3) continue;
+            const BoundaryPlane& pl = g.boundary.plane();
+            const float eps = g.boundary.tolerance();
+            float edgeTol = eps, reach = 0;
+            for (size_t i = 0; i < loop.size(); ++i) {
+                Vec2f e = loop[(i + 1) % loop.size()] - loop[i];
+                float el = std::sqrt(dot(e, e));
+                if (el > 0) edgeTol = std::max(edgeTol, eps * std::max(el, 1.0f) / el);
+                reach = std::max(reach, std::sqrt(dot(loop[i], loop[i])));
+            }
+            const float margin =
+                4 * std::max(edgeTol, 1e-5f * reach + eps) + 1e-5f * (halfDiag + reach);
+            forCells(g, [&](size_t c) {
+                uint32_t x = uint32_t(c % size_t(m_res[0]));
+                uint32_t y = uint32_t((c / size_t(m_res[0])) % size_t(m_res[1]));
+                uint32_t z = uint32_t(c / (size_t(m_res[0]) * size_t(m_res[1])));
+                Vec3f centre = lo + Vec3f((float(x) + 0.5f) * cellSize.x,
+                                          (float(y) + 0.5f) * cellSize.y,
+                                          (float(z) + 0.5f) * cellSize.z);
+                Vec2f q = pl.project(centre);
+                float dist = g.boundary.distanceToOutline(q, loop);
+                bool in = g.boundary.contains2d(q);
+                float cls = -1.0f;
+                if (in && dist - halfDiag - margin >= 0)
+                    cls = dist - halfDiag - margin;
+                else if (!in && dist > halfDiag + margin)
+                    cls = kOutside;
+                if (cls == -1.0f) return;
+                auto first = m_cellGroups.begin() + m_cellStart[c];
+                auto last = m_cellGroups.begin() + m_cellStart[c + 1];
+                auto it = std::lower_bound(first, last, gi);
+                if (it != last && *it == gi) m_cellInner[size_t(it - m_cellGroups.begin())] = cls;
+            });
+        }
+    });
+    // Drop the wholly-outside entries (lists stay ascending).
+    size_t w = 0;
+    for (size_t c = 0; c < cells; ++c) {
+        size_t b = m_cellStart[c], e = m_cellStart[c + 1];
+        m_cellStart[c] = uint32_t(w);
+        for (size_t i = b; i < e; ++i)
+            if (m_cellInner[i] != kOutside) {
+                m_cellGroups[w] = m_cellGroups[i];
+                m_cellInner[w++] = m_cellInner[i];
+            }
+    }
+    m_cellStart[cells] = uint32_t(w);
+    m_cellGroups.resize(w), m_cellGroups.shrink_to_fit();
+    m_cellInner.resize(w), m_cellInner.shrink_to_fit();
 }
 
-void GroupedPhotonMap::struckGroups(const Vec3f& p, const Vec3f& n,
-                                    std::vector<uint32_t>& out) const {
+void GroupedPhotonMap::struckGroups(const Vec3f& p, const Vec3f& n, std::vector<uint32_t>& out,
+                                    float* maxInner) const {
     out.clear();
     uint32_t cell;
     uint64_t visited = 0;
+    Tally tally;
+    float inner = 0;
     if (!m_cellStart.empty() && cellOf(p, cell)) {
         for (uint32_t e = m_cellStart[cell]; e < m_cellStart[cell + 1]; ++e) {
             uint32_t gi = m_cellGroups[e];
-            const PhotonGroup& g = m_groups[gi];
+            const GroupHeader& g = m_hdr[gi];
             ++visited;
             if (p.x < g.boxMin.x || p.y < g.boxMin.y || p.z < g.boxMin.z || p.x > g.boxMax.x ||
                 p.y > g.boxMax.y || p.z > g.boxMax.z)
                 continue;
-            if (accepts(g, p, n, true)) out.push_back(gi); // ascending: lists are in group order
+            const float in = m_cellInner[e];
+            if (accepts(gi, p, n, &tally, in >= 0)) { // ascending: lists are in group order
+                out.push_back(gi);
+                inner = std::max(inner, in);
+            }
         }
     }
-    m_counters.queries.fetch_add(1, std::memory_order_relaxed);
-    m_counters.nodesVisited.fetch_add(visited, std::memory_order_relaxed);
-    m_counters.groupsStruck.fetch_add(out.size(), std::memory_order_relaxed);
+    if (maxInner) *maxInner = inner;
+    addTally(tally, visited, out.size());
 }
 
 float GroupedPhotonMap::kernelCoverage(const Vec3f& p, const Vec3f& n, float r2,
                                        KernelKind kernel) const {
     if (!m_settings.coverageNormalisation) return 1.0f;
-    LastQuery& last = t_last;
-    if (last.map != this || !(last.p == p)) {
-        struckGroups(p, n, last.struck);
-        last.map = this, last.p = p;
-    }
-    float c = coverageOf(last.struck, p, n, r2, kernel);
-    m_counters.coverageQueries.fetch_add(1, std::memory_order_relaxed);
-    m_counters.coverageMicros.fetch_add(uint64_t(c * 1e6f), std::memory_order_relaxed);
+    const LastQuery& q = queryAt(*this, p, n);
+    // The disk lies wholly inside a struck group (fully-inside cell): every pattern point would
+    // be inside, coverage 1.
+    float c = q.maxInner > 0 && q.maxInner * q.maxInner >= r2
+                  ? 1.0f
+                  : coverageOf(q.struck, p, n, r2, kernel);
+    GroupQueryCounters& k = m_counters.local();
+    ++k.coverageQueries;
+    k.coverageMicros += uint64_t(c * 1e6f);
     if (c <= m_settings.minCoverage)
-        m_counters.coverageClamped.fetch_add(1, std::memory_order_relaxed);
+        ++k.coverageClamped;
     return c;
 }
 
@@ -485,7 +617,8 @@ float GroupedPhotonMap::coverageOf(std::span<const uint32_t> groups, const Vec3f
 size_t GroupedPhotonMap::memoryBytes() const {
     size_t b = m_nodes.capacity() * sizeof(Node) + m_groups.capacity() * sizeof(PhotonGroup) +
                m_shared.bytes() + m_slotGroup.capacity() * 4 +
-               (m_cellStart.capacity() + m_cellGroups.capacity()) * 4;
+               m_hdr.capacity() * sizeof(GroupHeader) +
+               (m_cellStart.capacity() + m_cellGroups.capacity() + m_cellInner.capacity()) * 4;
     for (auto& g : m_groups) b += g.tree.bytes() + g.boundary.memoryBytes();
     return b;
 }

@@ -8,6 +8,9 @@
 #include "engine/integrators/photon_map/estimate.h"
 #include "engine/integrators/photon_map/kd_tree.h"
 
+#include <algorithm>
+#include <tbb/enumerable_thread_specific.h>
+
 #include <atomic>
 #include <cstdint>
 #include <span>
@@ -46,12 +49,14 @@ struct PhotonGroup {
     Vec3f boxMin{0, 0, 0}, boxMax{0, 0, 0};
 };
 
-// Per-query work, summed over all queries (relaxed atomics: cheap on 2 cores).
+// Per-query work, summed over all queries. Each thread counts into its own block (shared atomics
+// made the render threads fight over one cache line); counters() adds the blocks up.
 struct GroupQueryCounters {
-    std::atomic<uint64_t> queries{0}, nodesVisited{0}, sphereTests{0}, sideRejects{0},
-        boundaryTests{0}, groupsStruck{0};
+    uint64_t queries = 0, nodesVisited = 0, sphereTests = 0, sideRejects = 0, boundaryTests = 0,
+             groupsStruck = 0;
     // Coverage normalisation: estimates corrected, and the sum of their coverage (in 1e-6 units).
-    std::atomic<uint64_t> coverageQueries{0}, coverageMicros{0}, coverageClamped{0};
+    uint64_t coverageQueries = 0, coverageMicros = 0, coverageClamped = 0;
+    GroupQueryCounters& operator+=(const GroupQueryCounters& o);
 };
 
 class GroupedPhotonMap final : public PhotonLookup {
@@ -69,11 +74,18 @@ public:
     bool empty() const override { return m_groups.empty(); }
     float kernelCoverage(const Vec3f& p, const Vec3f& n, float r2,
                          KernelKind kernel) const override;
+    // A hash of the struck groups at (p, n) (0 when none): pixel reuse never mixes estimates made
+    // from different group sets, so a caustic edge stays as sharp as the boundaries make it.
+    uint64_t regionKey(const Vec3f& p, const Vec3f& n) const override;
 
     // The groups whose sphere, side and boundary accept (p, n), ascending: by the grid (the
     // render path), by the dissertation's double-layer tree, and by a linear scan over all groups
     // with the same filter (the test reference). All three return the same list.
-    void struckGroups(const Vec3f& p, const Vec3f& n, std::vector<uint32_t>& out) const;
+    // struckGroups may also return, in *maxInner, the largest distance by which p is known to
+    // lie inside a struck group's boundary (from the grid's per-cell classification; 0 if none):
+    // a kernel disk of smaller radius is then wholly covered.
+    void struckGroups(const Vec3f& p, const Vec3f& n, std::vector<uint32_t>& out,
+                      float* maxInner = nullptr) const;
     void struckGroupsTree(const Vec3f& p, const Vec3f& n, std::vector<uint32_t>& out) const;
     void struckGroupsLinear(const Vec3f& p, const Vec3f& n, std::vector<uint32_t>& out) const;
     // N nearest among the photons of the given groups: one search in the shared tree of all
@@ -89,19 +101,48 @@ public:
     const GroupMapSettings& settings() const { return m_settings; }
     size_t gridCells() const { return m_cellStart.empty() ? 0 : m_cellStart.size() - 1; }
     size_t gridEntries() const { return m_cellGroups.size(); }
+    // Entries whose cell lies wholly inside the group's boundary (no boundary test needed).
+    size_t gridInsideEntries() const {
+        return size_t(std::count_if(m_cellInner.begin(), m_cellInner.end(),
+                                    [](float d) { return d >= 0; }));
+    }
+    Vec3f gridCellSize() const {
+        return {m_gridInv.x > 0 ? 1 / m_gridInv.x : 0, m_gridInv.y > 0 ? 1 / m_gridInv.y : 0,
+                m_gridInv.z > 0 ? 1 / m_gridInv.z : 0};
+    }
 
     const std::vector<PhotonGroup>& groups() const { return m_groups; }
     float maxRadius() const { return m_maxRadius; }
     size_t photonCount() const { return m_photonCount; }
     size_t memoryBytes() const;
     size_t treeNodes() const { return m_nodes.size(); }
-    const GroupQueryCounters& counters() const { return m_counters; }
+    GroupQueryCounters counters() const;
     // Noise photons (indices into build()'s photons) that joined a valid group.
     const std::vector<uint32_t>& absorbedNoise() const { return m_absorbed; }
     uint32_t degenerateGroups(GroupBoundary::Kind kind) const;
 
 private:
-    bool accepts(const PhotonGroup& g, const Vec3f& p, const Vec3f& n, bool count) const;
+    // skipBoundary: the caller knows p's projection is inside the boundary (a fully-inside cell).
+    // One query's test counts, summed locally and added to m_counters once per query (atomics per
+    // test made the two render threads fight over one cache line).
+    struct Tally {
+        uint64_t sphere = 0, side = 0, boundary = 0;
+    };
+    void addTally(const Tally& t, uint64_t visited, size_t struck) const;
+    bool accepts(uint32_t group, const Vec3f& p, const Vec3f& n, Tally* tally,
+                 bool skipBoundary = false) const;
+    // What the hot tests read of a group, in one cache line (PhotonGroup itself spans several).
+    struct alignas(64) GroupHeader {
+        Vec3f boxMin;
+        float radius2; // bounding sphere radius²
+        Vec3f boxMax;
+        float planeTol; // planeTolerance × radius (the query adds its own float-scale term)
+        Vec3f center;
+        float planeD; // dot(plane origin, normal)
+        Vec3f normal;
+        uint32_t photons;
+    };
+    std::vector<GroupHeader> m_hdr;
     void absorbNoise(std::span<const Photon> photons, std::span<const Vec3f> normals,
                      const Clustering& c);
     std::vector<uint32_t> m_absorbed;
@@ -129,6 +170,11 @@ private:
     Vec3f m_gridMin{0, 0, 0}, m_gridInv{0, 0, 0};
     int m_res[3] = {0, 0, 0};
     std::vector<uint32_t> m_cellStart, m_cellGroups;
+    // Per entry: how far inside its group's boundary every point of the cell projects (the
+    // distance from the projected cell centre to the outline minus the cell's half diagonal),
+    // or -1 where the cell is not wholly inside. A point in a cell with inner >= 0 needs no
+    // boundary test, and a kernel disk of radius <= inner needs no coverage test.
+    std::vector<float> m_cellInner;
 
     // All grouped photons in one kd-tree; m_slotGroup[slot] is the group of the photon at that
     // slot (the second layer's search, filtered by the struck groups).
@@ -142,7 +188,14 @@ private:
     float m_maxRadius = 0;
     float m_powerScale = 0;
     size_t m_photonCount = 0;
-    mutable GroupQueryCounters m_counters;
+    mutable tbb::enumerable_thread_specific<GroupQueryCounters> m_counters;
+
+public:
+    // A process-wide unique id of this build, so a thread's cached last query never outlives it.
+    uint64_t generation() const { return m_generation; }
+
+private:
+    uint64_t m_generation = 0;
 };
 
 } // namespace gpm

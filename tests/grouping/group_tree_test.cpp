@@ -122,9 +122,9 @@ TEST(GroupTree, DoubleLayerMatchesLinearScan) {
         ASSERT_EQ(theirs, ref);
     }
     EXPECT_GT(nonEmpty, 300u); // the test exercised real hits
-    auto& c = map.counters();
-    EXPECT_GT(c.queries.load(), 0u);
-    EXPECT_LT(double(c.nodesVisited.load()) / double(c.queries.load()),
+    const GroupQueryCounters c = map.counters();
+    EXPECT_GT(c.queries, 0u);
+    EXPECT_LT(double(c.nodesVisited) / double(c.queries),
               double(map.groups().size())); // the first layer prunes
     EXPECT_GT(map.gridCells(), 0u);
     EXPECT_GE(map.gridEntries(), map.groups().size());
@@ -186,7 +186,7 @@ TEST(GroupTree, NoiseGroupsAreDroppedAndCounted) {
         strict.struckGroups(b->scene.photons[i].position, b->scene.normals[i], struck);
         EXPECT_FALSE(struck.empty());
     }
-    EXPECT_EQ(map.counters().queries.load(), 0u); // build-time queries are not counted
+    EXPECT_EQ(map.counters().queries, 0u); // build-time queries are not counted
     EXPECT_GT(map.memoryBytes(), valid * sizeof(Photon));
     EXPECT_EQ(map.treeNodes(), map.groups().size());
     for (auto& g : map.groups()) {

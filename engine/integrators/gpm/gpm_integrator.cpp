@@ -136,6 +136,13 @@ void reportGrouping(const GroupingReport& r, const GroupedPhotonMap& map, const 
               int64_t(map.degenerateGroups(GroupBoundary::Kind::Disk)), "groups");
     stats.set("grouping", p + "_max_bounding_radius", double(map.maxRadius()), "");
     stats.set("grouping", p + "_group_build_s", r.buildSeconds, "s");
+    stats.set("grouping", p + "_grid_cells", int64_t(map.gridCells()), "cells");
+    stats.set("grouping", p + "_grid_entries", int64_t(map.gridEntries()), "entries");
+    stats.set("grouping", p + "_grid_inside_share",
+              map.gridEntries() ? 100.0 * double(map.gridInsideEntries()) / double(map.gridEntries())
+                                : 0.0,
+              "%");
+    stats.set("grouping", p + "_grid_cell_size", double(maxComponent(map.gridCellSize())), "");
     // The LOD curve (figs. 5.5/5.6): one point per round, and the same as CSV text.
     std::ostringstream csv;
     csv << "round,reduced_vertex_pct,valid_photon_pct,groups,valid_groups\n";
@@ -229,11 +236,11 @@ RenderResult GpmIntegrator::render(const Scene& scene, const SceneDesc& desc,
     RenderResult r = PhotonMapIntegrator::render(scene, desc, control);
     // Per-query work of the double-layer trees (after the render pass).
     auto perQuery = [&](const GroupedPhotonMap& m, const std::string& p) {
-        const GroupQueryCounters& c = m.counters();
-        uint64_t q = c.queries.load();
+        const GroupQueryCounters c = m.counters();
+        uint64_t q = c.queries;
         if (q == 0 && m.empty()) return;
-        auto per = [&](const std::atomic<uint64_t>& v) {
-            return q ? double(v.load()) / double(q) : 0.0;
+        auto per = [&](uint64_t v) {
+            return q ? double(v) / double(q) : 0.0;
         };
         r.stats.set("grouping", p + "_queries", int64_t(q), "queries");
         r.stats.set("grouping", p + "_tree_nodes_per_query", per(c.nodesVisited), "nodes");
@@ -241,12 +248,12 @@ RenderResult GpmIntegrator::render(const Scene& scene, const SceneDesc& desc,
         r.stats.set("grouping", p + "_side_rejects_per_query", per(c.sideRejects), "groups");
         r.stats.set("grouping", p + "_boundary_tests_per_query", per(c.boundaryTests), "tests");
         r.stats.set("grouping", p + "_groups_struck_per_query", per(c.groupsStruck), "groups");
-        uint64_t cq = c.coverageQueries.load();
+        uint64_t cq = c.coverageQueries;
         r.stats.set("grouping", p + "_coverage_normalisation", m.settings().coverageNormalisation);
         r.stats.set("grouping", p + "_mean_coverage",
-                    cq ? double(c.coverageMicros.load()) * 1e-6 / double(cq) : 1.0, "");
+                    cq ? double(c.coverageMicros) * 1e-6 / double(cq) : 1.0, "");
         r.stats.set("grouping", p + "_coverage_clamped_share",
-                    cq ? 100.0 * double(c.coverageClamped.load()) / double(cq) : 0.0, "%");
+                    cq ? 100.0 * double(c.coverageClamped) / double(cq) : 0.0, "%");
     };
     perQuery(m_causticGroups, "caustic");
     perQuery(m_globalGroups, "global");

@@ -41,6 +41,13 @@ public:
         (void)p, (void)n, (void)r2, (void)kernel;
         return 1.0f;
     }
+    // Which photons this lookup can return at (p, n), as a key: estimates at two points may be
+    // shared (pixel reuse) only if their keys are equal. A plain map returns 0 everywhere; a
+    // grouped map a hash of the struck groups, so sharing never crosses a group boundary.
+    virtual uint64_t regionKey(const Vec3f& p, const Vec3f& n) const {
+        (void)p, (void)n;
+        return 0;
+    }
 };
 
 // PM's lookup: one kd-tree over a whole map.

@@ -16,7 +16,7 @@ bool isReceiver(const Material& m) {
 }
 
 struct QueryStats {
-    uint64_t queries = 0;
+    uint64_t queries = 0, reused = 0;
     double found = 0;
     double radius = 0;
     void add(const RadianceEstimate& e) {
@@ -48,6 +48,53 @@ Vec3f throughputRgb(const SpectralContext& sc, const SampledSpectrum& t,
 inline Vec3f orientedNormal(const Hit& h, const Vec3f& wo) {
     return dot(wo, h.ng) >= 0 ? h.ng : -h.ng;
 }
+
+// Pixel reuse (docs/photon-mapping.md): the samples of one pixel share a photon estimate made on
+// the same facet and side, with the same lookup region key, within `reuse` of its radius. The
+// kernel is hundreds of pixel footprints wide, so the estimate barely changes over one pixel;
+// a pixel's 16 samples then cost about one k-NN search instead of 16.
+class PixelEstimateCache {
+public:
+    static constexpr int kSlots = 8;
+    void reset() { m_used = 0; }
+    // The estimate at (p, n) on `facet` through `lookup`: a cached one or a new one.
+    template <typename Make>
+    const RadianceEstimate& get(const PhotonLookup& lookup, float reuse, const Vec3f& p,
+                                const Vec3f& n, uint32_t facet, uint64_t& reused, Make&& make) {
+        if (!(reuse > 0)) {
+            m_scratch = make();
+            return m_scratch;
+        }
+        uint64_t key = lookup.regionKey(p, n);
+        for (int i = 0; i < m_used; ++i) {
+            const Slot& sl = m_slots[i];
+            if (sl.facet == facet && sl.key == key && dot(sl.n, n) > 0.999f &&
+                lengthSquared(p - sl.p) <= sl.reach2) {
+                ++reused;
+                return sl.estimate;
+            }
+        }
+        RadianceEstimate e = make();
+        if (m_used == kSlots) {
+            m_scratch = e;
+            return m_scratch;
+        }
+        m_slots[m_used] = {facet, key, p, n, reuse * reuse * e.radius2, e};
+        return m_slots[m_used++].estimate;
+    }
+
+private:
+    struct Slot {
+        uint32_t facet;
+        uint64_t key;
+        Vec3f p, n;
+        float reach2;
+        RadianceEstimate estimate;
+    };
+    Slot m_slots[kSlots];
+    int m_used = 0;
+    RadianceEstimate m_scratch;
+};
 
 } // namespace
 
@@ -220,8 +267,11 @@ RenderResult PhotonMapIntegrator::render(const Scene& scene, const SceneDesc& de
 
     uint64_t rays0 = scene.rayCount();
     double t0 = nowSeconds();
+    const float reuse = spp > 1 ? ps.pixelReuse : 0.0f;
     result.image = renderPixels(W, H, opt, control, stats, [&](int x, int y, PixelSink& sink) {
         QueryStats& q = qstats.local();
+        thread_local PixelEstimateCache causticCache, globalCache;
+        causticCache.reset(), globalCache.reset();
         for (uint32_t s = 0; s < spp; ++s) {
             Rng rng = pixelRng(rs.seed, W, x, y, s);
             SampledWavelengths wl = sc.sampleWavelengths(rng.uniform());
@@ -247,15 +297,16 @@ RenderResult PhotonMapIntegrator::render(const Scene& scene, const SceneDesc& de
                 direct = chain.throughput * estimateDirect(scene, hit, chain.wo, wl, rng, false);
                 Vec3f T =
                     chain.viaSpecular ? throughputRgb(sc, chain.throughput, wl) : Vec3f(1, 1, 1);
-                if (caustic) {
-                    RadianceEstimate e = estimateRadianceDiffuse(*caustic, hit.p, n, albedo, es);
-                    q.add(e);
-                    causticRgb = T * e.radiance;
-                }
+                auto estimate = [&](PixelEstimateCache& cache, const PhotonLookup& map) {
+                    return cache.get(map, reuse, hit.p, n, hit.facet, q.reused, [&] {
+                        RadianceEstimate r = estimateRadianceDiffuse(map, hit.p, n, albedo, es);
+                        q.add(r);
+                        return r;
+                    });
+                };
+                if (caustic) causticRgb = T * estimate(causticCache, *caustic).radiance;
                 if (global && gatherRays == 0) {
-                    RadianceEstimate e = estimateRadianceDiffuse(*global, hit.p, n, albedo, es);
-                    q.add(e);
-                    indirectRgb = T * e.radiance;
+                    indirectRgb = T * estimate(globalCache, *global).radiance;
                 } else if (global && chain.depth + 1 < rs.maxDepth) {
                     // Final gathering: cosine-sampled rays, each reading the global map (which
                     // then holds every diffuse deposit) at its first diffuse hit. Emission met
@@ -305,10 +356,13 @@ RenderResult PhotonMapIntegrator::render(const Scene& scene, const SceneDesc& de
     QueryStats all;
     qstats.combine_each([&](const QueryStats& s) {
         all.queries += s.queries;
+        all.reused += s.reused;
         all.found += s.found;
         all.radius += s.radius;
     });
     stats.set("photons", "queries", int64_t(all.queries), "queries");
+    stats.set("photons", "reused_estimates", int64_t(all.reused), "estimates");
+    stats.set("photons", "pixel_reuse", double(reuse), "of the radius");
     stats.set("photons", "mean_photons_found", all.queries ? all.found / double(all.queries) : 0.0,
               "photons");
     stats.set("photons", "mean_radius", all.queries ? all.radius / double(all.queries) : 0.0, "");
