@@ -151,9 +151,10 @@ struct TracedScene {
     Vec3f lo{1e30f, 1e30f, 1e30f}, hi{-1e30f, -1e30f, -1e30f}; // the specular meshes' bounds
 };
 
-// reverseMeshes: every `type: mesh` object with its triangles' winding reversed (scenes/data/
-// bunny.ply is wound inward, signed volume < 0: the engine, which takes the winding normal as
-// outward, renders it as a bunny-shaped bubble of air in glass).
+// reverseMeshes: every `type: mesh` object with its triangles' winding reversed. scenes/data/
+// bunny.ply is wound outward (reversed in the file: it had signed volume < 0); reversing it here
+// gives the inward bunny back, which the engine, taking the winding normal as outward, renders as
+// a bunny-shaped bubble of air in glass.
 TracedScene traceScene(const std::string& file, uint64_t causticPhotons, bool reverseMeshes = false,
                        uint64_t seed = 1) {
     TracedScene t;
@@ -263,8 +264,8 @@ void printClasses(const TracedScene& t) {
 const std::vector<std::pair<const char*, bool>> kLodScenes = {
     {"dissertation/fig5_1_glass_sphere.yaml", false}, // the dissertation's UV sphere
     {"glass_sphere.yaml", false},                     // a 20,480-face icosphere
-    {"dissertation/fig5_6_bunny.yaml", false},
-    {"dissertation/fig5_6_bunny.yaml", true}}; // wound outward: glass
+    {"dissertation/fig5_6_bunny.yaml", false},        // the file as shipped, wound outward: glass
+    {"dissertation/fig5_6_bunny.yaml", true}}; // reversed, inward: the air bubble it used to be
 
 TEST(LodExperiments, DISABLED_PathClasses) {
     for (auto [file, reverse] : kLodScenes) {
