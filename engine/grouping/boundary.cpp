@@ -197,12 +197,11 @@ GroupBoundary GroupBoundary::build(std::span<const Vec3f> points, const Vec3f& n
         if (st[s] < 0) continue;
         size_t k = size_t(st[s]);
         P2 p = pt(k);
-        b.m_verts.push_back({float(p.x), float(p.y)});
-        b.m_angles.push_back(float(rel[k])); // real angles here; pseudo-angles below
-        b.m_edge.push_back(st[(s + 1) % st.size()] >= 0);
+        // Real angles here; pseudo-angles below.
+        b.m_v.push_back({float(rel[k]), float(p.x), float(p.y), st[(s + 1) % st.size()] >= 0});
     }
-    if (b.m_verts.size() < 2) {
-        b.m_verts.clear(), b.m_angles.clear(), b.m_edge.clear();
+    if (b.m_v.size() < 2) {
+        b.m_v.clear();
         makeStrip();
         return b;
     }
@@ -210,12 +209,23 @@ GroupBoundary GroupBoundary::build(std::span<const Vec3f> points, const Vec3f& n
     b.m_cos0 = float(std::cos(phi0)), b.m_sin0 = float(std::sin(phi0));
     // The vertices' pseudo-angles, from their coordinates rotated the way contains2d rotates a
     // query (V1 at exactly 0; kept non-decreasing against rounding).
-    for (size_t i = 0; i < b.m_verts.size(); ++i) {
-        Vec2f v = b.m_verts[i];
+    for (size_t i = 0; i < b.m_v.size(); ++i) {
+        Vert& v = b.m_v[i];
         float x = v.x * b.m_cos0 + v.y * b.m_sin0, y = -v.x * b.m_sin0 + v.y * b.m_cos0;
         float pa = i == 0 ? 0.0f : pseudoAngle(x, y);
-        if (i > 0 && b.m_angles[i] < 1e-6f) pa = 0; // a vertex at V1's own angle
-        b.m_angles[i] = i == 0 ? 0.0f : std::max(pa, b.m_angles[i - 1]);
+        if (i > 0 && v.angle < 1e-6f) pa = 0; // a vertex at V1's own angle
+        v.angle = i == 0 ? 0.0f : std::max(pa, b.m_v[i - 1].angle);
+    }
+    // About two bins per vertex (a power of two, at most 4096).
+    size_t bins = 1;
+    while (bins < 2 * b.m_v.size() && bins < 4096) bins *= 2;
+    b.m_bins.resize(bins);
+    const float binScale = float(bins) / 4.0f;
+    size_t last = 0;
+    for (size_t k = 0; k < bins; ++k) {
+        float start = float(k) / binScale;
+        while (last + 1 < b.m_v.size() && b.m_v[last + 1].angle <= start) ++last;
+        b.m_bins[k] = uint32_t(last);
     }
     b.m_kind = Kind::Polygon;
     return b;
@@ -244,10 +254,14 @@ bool GroupBoundary::contains2d(Vec2f q) const {
     float r2 = q.x * q.x + q.y * q.y;
     if (r2 <= m_eps * m_eps) return true; // C itself
     float rel = pseudoAngle(q.x * m_cos0 + q.y * m_sin0, -q.x * m_sin0 + q.y * m_cos0);
-    size_t i = size_t(std::upper_bound(m_angles.begin(), m_angles.end(), rel) - m_angles.begin());
-    i = i == 0 ? m_angles.size() - 1 : i - 1;
-    const Vec2f a = m_verts[i], bb = m_verts[(i + 1) % m_verts.size()];
-    if (!m_edge[i]) {
+    // The sector: the last vertex with angle <= rel (vertex 0 is at 0 <= rel).
+    const size_t n = m_v.size(), bins = m_bins.size();
+    size_t bin = std::min(size_t(rel * (float(bins) * 0.25f)), bins - 1);
+    size_t i = m_bins[bin];
+    while (i + 1 < n && m_v[i + 1].angle <= rel) ++i;
+    while (i > 0 && m_v[i].angle > rel) --i; // rounding of the bin index
+    const Vec2f a = m_v[i].p(), bb = m_v[i + 1 < n ? i + 1 : 0].p();
+    if (!m_v[i].edge) {
         // A gap is outside, except on its two concave edges C-V_i and C-V_i+1 themselves (a
         // vertex photon whose angle rounds into the neighbouring gap must still be inside).
         auto onSegment = [&](Vec2f v) {
@@ -285,31 +299,47 @@ std::vector<Vec2f> GroupBoundary::outline() const {
         break;
     }
     case Kind::Polygon:
-        for (size_t i = 0; i < m_verts.size(); ++i) {
-            loop.push_back(m_verts[i]);
-            if (!m_edge[i]) loop.push_back({0, 0});
+        for (const Vert& v : m_v) {
+            loop.push_back(v.p());
+            if (!v.edge) loop.push_back({0, 0});
         }
         break;
     }
     return loop;
 }
 
-float GroupBoundary::distanceToOutline(Vec2f q, std::span<const Vec2f> loop) const {
-    double best = INFINITY;
-    for (size_t i = 0; i < loop.size(); ++i) {
-        P2 a{loop[i].x, loop[i].y}, b{loop[(i + 1) % loop.size()].x, loop[(i + 1) % loop.size()].y};
-        P2 e = sub(b, a), w = sub(P2{q.x, q.y}, a);
-        double ee = e.x * e.x + e.y * e.y;
-        double t = ee > 0 ? std::clamp((w.x * e.x + w.y * e.y) / ee, 0.0, 1.0) : 0.0;
-        double dx = w.x - t * e.x, dy = w.y - t * e.y;
-        best = std::min(best, dx * dx + dy * dy);
+bool GroupBoundary::containsDisk2d(Vec2f q, float r) const {
+    if (!contains2d(q)) return false;
+    const float r2 = r * r;
+    auto clear = [&](Vec2f a, Vec2f b) { // segment a-b at least r from q
+        Vec2f e = b - a, w = q - a;
+        float ee = dot(e, e);
+        float t = ee > 0 ? std::clamp(dot(w, e) / ee, 0.0f, 1.0f) : 0.0f;
+        Vec2f d = w - e * t;
+        return dot(d, d) >= r2;
+    };
+    switch (m_kind) {
+    case Kind::Polygon: {
+        const size_t n = m_v.size();
+        for (size_t i = 0; i < n; ++i) {
+            Vec2f a = m_v[i].p(), b = m_v[i + 1 < n ? i + 1 : 0].p();
+            if (m_v[i].edge ? !clear(a, b) : (!clear(a, {0, 0}) || !clear({0, 0}, b)))
+                return false;
+        }
+        return true;
     }
-    return float(std::sqrt(best));
+    default: { // strips and disks: their outline
+        std::vector<Vec2f> loop = outline();
+        for (size_t i = 0; i < loop.size(); ++i)
+            if (!clear(loop[i], loop[(i + 1) % loop.size()])) return false;
+        return true;
+    }
+    }
 }
 
 uint32_t GroupBoundary::concaveGaps() const {
     uint32_t g = 0;
-    for (auto e : m_edge) g += e ? 0 : 1;
+    for (const Vert& v : m_v) g += v.edge ? 0 : 1;
     return g;
 }
 

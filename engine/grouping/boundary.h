@@ -41,9 +41,9 @@ public:
 
     bool contains(const Vec3f& x) const { return contains2d(m_plane.project(x)); }
     bool contains2d(Vec2f q) const;
-    // The distance from q to the outline (loop: outline(), passed in so a caller testing many
-    // points builds it once). For the grid's per-cell classification.
-    float distanceToOutline(Vec2f q, std::span<const Vec2f> loop) const;
+    // True when the disk of radius r around q lies wholly inside (q inside, every outline edge at
+    // least r away): a kernel disk needing no coverage test.
+    bool containsDisk2d(Vec2f q, float r) const;
 
     Kind kind() const { return m_kind; }
     const BoundaryPlane& plane() const { return m_plane; }
@@ -51,24 +51,30 @@ public:
     // The boundary as a closed 2-D loop (C included where the scan went back to it); for tests,
     // the `groups` AOV and debugging. Strip and Disk return their outline as a polygon.
     std::vector<Vec2f> outline() const;
-    size_t vertexCount() const { return m_verts.size(); }
+    size_t vertexCount() const { return m_v.size(); }
     float tolerance() const { return m_eps; } // the test's position tolerance (2-D units)
     uint32_t concaveGaps() const;
     size_t memoryBytes() const {
-        return m_verts.capacity() * sizeof(Vec2f) + m_angles.capacity() * sizeof(float) +
-               m_edge.capacity();
+        return m_v.capacity() * sizeof(Vert) + m_bins.capacity() * sizeof(uint32_t);
     }
 
 private:
     Kind m_kind = Kind::Empty;
     BoundaryPlane m_plane;
     uint32_t m_pivot = 0;
-    // Polygon: vertex i at m_verts[i], its polar angle relative to V1 in m_angles as a pseudo-angle
-    // in [0, 4) (a monotone stand-in for the angle that needs no atan2; ascending from 0);
-    // m_edge[i]: an edge joins vertex i to vertex i+1 (cyclic); otherwise the loop goes via C.
-    std::vector<Vec2f> m_verts;
-    std::vector<float> m_angles;
-    std::vector<uint8_t> m_edge;
+    // Polygon: vertex i at (x, y), its polar angle relative to V1 as a pseudo-angle in [0, 4) (a
+    // monotone stand-in for the angle that needs no atan2; ascending from 0); edge: an edge joins
+    // vertex i to vertex i+1 (cyclic), otherwise the loop goes via C. One array: a test reads
+    // one or two neighbouring entries.
+    struct Vert {
+        float angle, x, y;
+        uint32_t edge;
+        Vec2f p() const { return {x, y}; }
+    };
+    std::vector<Vert> m_v;
+    // Sector lookup: bin b of [0, 4) (m_bins.size() bins) holds the last vertex whose angle is at
+    // most the bin's start; a query walks forward from there (about one step).
+    std::vector<uint32_t> m_bins;
     float m_angle0 = 0;            // absolute polar angle of V1
     float m_cos0 = 1, m_sin0 = 0; // its cosine and sine: rotating by -angle0 puts V1 at angle 0
     float m_window = 0; // the angular window of the scan

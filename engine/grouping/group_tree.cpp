@@ -8,6 +8,18 @@
 
 namespace gpm {
 
+namespace {
+// Squared distance from q to the segment a-b (double: the grid's margins are tiny).
+double segmentDistance2(Vec2f a, Vec2f b, Vec2f q) {
+    double ex = double(b.x) - a.x, ey = double(b.y) - a.y;
+    double wx = double(q.x) - a.x, wy = double(q.y) - a.y;
+    double ee = ex * ex + ey * ey;
+    double t = ee > 0 ? std::clamp((wx * ex + wy * ey) / ee, 0.0, 1.0) : 0.0;
+    double dx = wx - t * ex, dy = wy - t * ey;
+    return dx * dx + dy * dy;
+}
+} // namespace
+
 void GroupedPhotonMap::build(std::span<const Photon> photons, std::span<const Vec3f> normals,
                              const Clustering& c, float powerScale,
                              const GroupMapSettings& settings) {
@@ -287,6 +299,7 @@ struct LastQuery {
     Vec3f p{NAN, NAN, NAN}, n{NAN, NAN, NAN};
     std::vector<uint32_t> struck;
     float maxInner = 0;
+    uint32_t innerGroup = UINT32_MAX; // the struck group p is deepest inside (grid estimate)
     bool matches(const GroupedPhotonMap& m, const Vec3f& q, const Vec3f& qn) const {
         return map == &m && generation == m.generation() && p == q && n == qn;
     }
@@ -297,7 +310,7 @@ thread_local LastQuery t_last;
 const LastQuery& queryAt(const GroupedPhotonMap& map, const Vec3f& p, const Vec3f& n) {
     LastQuery& last = t_last;
     if (!last.matches(map, p, n)) {
-        map.struckGroups(p, n, last.struck, &last.maxInner);
+        map.struckGroups(p, n, last.struck, &last.maxInner, &last.innerGroup);
         last.map = &map, last.generation = map.generation(), last.p = p, last.n = n;
     }
     return last;
@@ -348,8 +361,10 @@ size_t GroupedPhotonMap::gatherFrom(std::span<const uint32_t> groups, const Vec3
     const uint32_t* slotGroup = m_slotGroup.data();
     const uint32_t* mk = mark.data();
     const uint32_t st = stamp;
-    m_shared.nearestIf(p, k, std::min(maxDist2, reach2), nb,
-                       [&](uint32_t slot) { return mk[slotGroup[slot]] == st; });
+    nearestWithHint(this, k, std::min(maxDist2, reach2), nb, [&](float cap) {
+        return m_shared.nearestIf(p, k, cap, nb,
+                                  [&](uint32_t slot) { return mk[slotGroup[slot]] == st; });
+    });
     const Photon* base = m_shared.photons().data();
     out.reserve(nb.size());
     for (const PhotonNeighbor& x : nb) out.push_back({base + x.slot, x.d2});
@@ -380,8 +395,8 @@ void GroupedPhotonMap::buildShared() {
     }
 }
 
-bool GroupedPhotonMap::cellOf(const Vec3f& p, uint32_t& cell) const {
-    int c[3];
+bool GroupedPhotonMap::cellOf(const Vec3f& p, uint32_t& cell, uint32_t* sub) const {
+    int c[3], sc[3] = {0, 0, 0};
     for (int a = 0; a < 3; ++a) {
         float f = (p[a] - m_gridMin[a]) * m_gridInv[a];
         if (!(f >= 0) || f >= float(m_res[a])) {
@@ -392,13 +407,16 @@ bool GroupedPhotonMap::cellOf(const Vec3f& p, uint32_t& cell) const {
                 return false;
         }
         c[a] = std::min(int(f), m_res[a] - 1);
+        if (sub) sc[a] = std::clamp(int((f - float(c[a])) * float(m_sub[a])), 0, int(m_sub[a]) - 1);
     }
     cell = uint32_t((c[2] * m_res[1] + c[1]) * m_res[0] + c[0]);
+    if (sub) *sub = uint32_t(sc[0]) + m_sub[0] * (uint32_t(sc[1]) + m_sub[1] * uint32_t(sc[2]));
     return true;
 }
 
 void GroupedPhotonMap::buildGrid() {
     m_cellStart.clear(), m_cellGroups.clear(), m_cellInner.clear(), m_hdr.clear();
+    m_subIn.clear(), m_subOut.clear();
     if (m_groups.empty()) return;
     // Each group's box: its boundary outline lifted to 3-D, grown by the plane tolerance and
     // by a margin covering the boundary test's own tolerances, then clipped to the sphere's box.
@@ -494,6 +512,15 @@ void GroupedPhotonMap::buildGrid() {
     Vec3f cellSize;
     for (int a = 0; a < 3; ++a) cellSize[a] = m_gridInv[a] > 0 ? 1.0f / m_gridInv[a] : 0.0f;
     const float halfDiag = 0.5f * length(cellSize);
+    // Sub-cells of an "across" entry: 4 per axis along the axes of the cell's larger extents (a
+    // flat grid of floor caustics gets 4 x 4), at most 64, one bit each in two masks.
+    const float maxCell = maxComponent(cellSize);
+    for (int a = 0; a < 3; ++a) m_sub[a] = cellSize[a] >= 0.25f * maxCell && maxCell > 0 ? 4 : 1;
+    m_subCount = m_sub[0] * m_sub[1] * m_sub[2];
+    const Vec3f subSize(cellSize.x / float(m_sub[0]), cellSize.y / float(m_sub[1]),
+                        cellSize.z / float(m_sub[2]));
+    const float subHalfDiag = 0.5f * length(subSize);
+    m_subIn.assign(m_cellGroups.size(), 0), m_subOut.assign(m_cellGroups.size(), 0);
     tbb::parallel_for(tbb::blocked_range<uint32_t>(0, uint32_t(m_groups.size()), 8),
                       [&](const auto& r) {
         for (uint32_t gi = r.begin(); gi != r.end(); ++gi) {
@@ -512,26 +539,58 @@ void GroupedPhotonMap::buildGrid() {
             }
             const float margin =
                 4 * std::max(edgeTol, 1e-5f * reach + eps) + 1e-5f * (halfDiag + reach);
+            std::vector<uint32_t> near;
             forCells(g, [&](size_t c) {
                 uint32_t x = uint32_t(c % size_t(m_res[0]));
                 uint32_t y = uint32_t((c / size_t(m_res[0])) % size_t(m_res[1]));
                 uint32_t z = uint32_t(c / (size_t(m_res[0]) * size_t(m_res[1])));
-                Vec3f centre = lo + Vec3f((float(x) + 0.5f) * cellSize.x,
-                                          (float(y) + 0.5f) * cellSize.y,
-                                          (float(z) + 0.5f) * cellSize.z);
-                Vec2f q = pl.project(centre);
-                float dist = g.boundary.distanceToOutline(q, loop);
+                Vec3f cmin = lo + Vec3f(float(x) * cellSize.x, float(y) * cellSize.y,
+                                        float(z) * cellSize.z);
+                Vec2f q = pl.project(cmin + cellSize * 0.5f);
+                // Distance to the outline, and the edges that come near the cell's disk.
+                near.clear();
+                double best2 = INFINITY;
+                const double reach2 = double(halfDiag + margin) * double(halfDiag + margin);
+                for (uint32_t i = 0; i < loop.size(); ++i) {
+                    double d2 = segmentDistance2(loop[i], loop[(i + 1) % loop.size()], q);
+                    best2 = std::min(best2, d2);
+                    if (d2 <= reach2) near.push_back(i);
+                }
+                float dist = float(std::sqrt(best2));
                 bool in = g.boundary.contains2d(q);
                 float cls = -1.0f;
                 if (in && dist - halfDiag - margin >= 0)
                     cls = dist - halfDiag - margin;
                 else if (!in && dist > halfDiag + margin)
                     cls = kOutside;
-                if (cls == -1.0f) return;
                 auto first = m_cellGroups.begin() + m_cellStart[c];
                 auto last = m_cellGroups.begin() + m_cellStart[c + 1];
                 auto it = std::lower_bound(first, last, gi);
-                if (it != last && *it == gi) m_cellInner[size_t(it - m_cellGroups.begin())] = cls;
+                if (it == last || *it != gi) return;
+                const size_t entry = size_t(it - m_cellGroups.begin());
+                m_cellInner[entry] = cls;
+                if (cls != -1.0f) return;
+                // Across: classify the sub-cells the same way, against the near edges only (an
+                // edge farther than the cell's disk is farther than any sub-cell's).
+                uint64_t subIn = 0, subOut = 0;
+                for (uint32_t k = 0; k < m_subCount; ++k) {
+                    uint32_t sx = k % m_sub[0], sy = (k / m_sub[0]) % m_sub[1],
+                             sz = k / (m_sub[0] * m_sub[1]);
+                    Vec3f sc = cmin + Vec3f((float(sx) + 0.5f) * subSize.x,
+                                            (float(sy) + 0.5f) * subSize.y,
+                                            (float(sz) + 0.5f) * subSize.z);
+                    Vec2f qs = pl.project(sc);
+                    double b2 = INFINITY;
+                    for (uint32_t i : near)
+                        b2 = std::min(b2, segmentDistance2(loop[i], loop[(i + 1) % loop.size()], qs));
+                    float ds = float(std::sqrt(b2));
+                    bool ins = g.boundary.contains2d(qs);
+                    if (ins && ds - subHalfDiag - margin >= 0)
+                        subIn |= uint64_t(1) << k;
+                    else if (!ins && ds > subHalfDiag + margin)
+                        subOut |= uint64_t(1) << k;
+                }
+                m_subIn[entry] = subIn, m_subOut[entry] = subOut;
             });
         }
     });
@@ -543,22 +602,28 @@ void GroupedPhotonMap::buildGrid() {
         for (size_t i = b; i < e; ++i)
             if (m_cellInner[i] != kOutside) {
                 m_cellGroups[w] = m_cellGroups[i];
+                m_subIn[w] = m_subIn[i], m_subOut[w] = m_subOut[i];
                 m_cellInner[w++] = m_cellInner[i];
             }
     }
     m_cellStart[cells] = uint32_t(w);
     m_cellGroups.resize(w), m_cellGroups.shrink_to_fit();
     m_cellInner.resize(w), m_cellInner.shrink_to_fit();
+    m_subIn.resize(w), m_subIn.shrink_to_fit();
+    m_subOut.resize(w), m_subOut.shrink_to_fit();
 }
 
 void GroupedPhotonMap::struckGroups(const Vec3f& p, const Vec3f& n, std::vector<uint32_t>& out,
-                                    float* maxInner) const {
+                                    float* maxInner, uint32_t* innerGroup) const {
     out.clear();
     uint32_t cell;
     uint64_t visited = 0;
     Tally tally;
     float inner = 0;
-    if (!m_cellStart.empty() && cellOf(p, cell)) {
+    uint32_t innerG = UINT32_MAX; // deepest by the cell's inner distance; else any struck group
+    uint32_t sub = 0;
+    if (!m_cellStart.empty() && cellOf(p, cell, &sub)) {
+        const uint64_t bit = uint64_t(1) << sub;
         for (uint32_t e = m_cellStart[cell]; e < m_cellStart[cell + 1]; ++e) {
             uint32_t gi = m_cellGroups[e];
             const GroupHeader& g = m_hdr[gi];
@@ -567,13 +632,16 @@ void GroupedPhotonMap::struckGroups(const Vec3f& p, const Vec3f& n, std::vector<
                 p.y > g.boxMax.y || p.z > g.boxMax.z)
                 continue;
             const float in = m_cellInner[e];
-            if (accepts(gi, p, n, &tally, in >= 0)) { // ascending: lists are in group order
+            // An "across" entry whose sub-cell holding p is wholly outside: never struck here.
+            if (in < 0 && (m_subOut[e] & bit)) continue;
+            if (accepts(gi, p, n, &tally, in >= 0 || (m_subIn[e] & bit))) { // ascending lists
                 out.push_back(gi);
-                inner = std::max(inner, in);
+                if (in > inner || innerG == UINT32_MAX) inner = std::max(inner, in), innerG = gi;
             }
         }
     }
     if (maxInner) *maxInner = inner;
+    if (innerGroup) *innerGroup = innerG;
     addTally(tally, visited, out.size());
 }
 
@@ -583,9 +651,14 @@ float GroupedPhotonMap::kernelCoverage(const Vec3f& p, const Vec3f& n, float r2,
     const LastQuery& q = queryAt(*this, p, n);
     // The disk lies wholly inside a struck group (fully-inside cell): every pattern point would
     // be inside, coverage 1.
-    float c = q.maxInner > 0 && q.maxInner * q.maxInner >= r2
-                  ? 1.0f
-                  : coverageOf(q.struck, p, n, r2, kernel);
+    // Or, tested exactly, inside the group p is deepest in by the grid's estimate (one pass over
+    // its outline, far cheaper than the pattern test).
+    bool whole = q.maxInner > 0 && q.maxInner * q.maxInner >= r2;
+    if (!whole && q.innerGroup != UINT32_MAX && r2 > 0) {
+        const GroupBoundary& b = m_groups[q.innerGroup].boundary;
+        whole = b.containsDisk2d(b.plane().project(p), std::sqrt(r2));
+    }
+    float c = whole ? 1.0f : coverageOf(q.struck, p, n, r2, kernel);
     GroupQueryCounters& k = m_counters.local();
     ++k.coverageQueries;
     k.coverageMicros += uint64_t(c * 1e6f);
@@ -618,7 +691,8 @@ size_t GroupedPhotonMap::memoryBytes() const {
     size_t b = m_nodes.capacity() * sizeof(Node) + m_groups.capacity() * sizeof(PhotonGroup) +
                m_shared.bytes() + m_slotGroup.capacity() * 4 +
                m_hdr.capacity() * sizeof(GroupHeader) +
-               (m_cellStart.capacity() + m_cellGroups.capacity() + m_cellInner.capacity()) * 4;
+               (m_cellStart.capacity() + m_cellGroups.capacity() + m_cellInner.capacity()) * 4 +
+               (m_subIn.capacity() + m_subOut.capacity()) * 8;
     for (auto& g : m_groups) b += g.tree.bytes() + g.boundary.memoryBytes();
     return b;
 }

@@ -85,7 +85,7 @@ public:
     // lie inside a struck group's boundary (from the grid's per-cell classification; 0 if none):
     // a kernel disk of smaller radius is then wholly covered.
     void struckGroups(const Vec3f& p, const Vec3f& n, std::vector<uint32_t>& out,
-                      float* maxInner = nullptr) const;
+                      float* maxInner = nullptr, uint32_t* innerGroup = nullptr) const;
     void struckGroupsTree(const Vec3f& p, const Vec3f& n, std::vector<uint32_t>& out) const;
     void struckGroupsLinear(const Vec3f& p, const Vec3f& n, std::vector<uint32_t>& out) const;
     // N nearest among the photons of the given groups: one search in the shared tree of all
@@ -166,7 +166,8 @@ private:
     // ascending order) the groups whose box overlaps it, m_cellGroups[m_cellStart[c] ..
     // m_cellStart[c+1]). An empty cell answers "no group" at once.
     void buildGrid();
-    bool cellOf(const Vec3f& p, uint32_t& cell) const;
+    // The cell holding p and (optionally) p's sub-cell index within it.
+    bool cellOf(const Vec3f& p, uint32_t& cell, uint32_t* sub = nullptr) const;
     Vec3f m_gridMin{0, 0, 0}, m_gridInv{0, 0, 0};
     int m_res[3] = {0, 0, 0};
     std::vector<uint32_t> m_cellStart, m_cellGroups;
@@ -175,6 +176,10 @@ private:
     // or -1 where the cell is not wholly inside. A point in a cell with inner >= 0 needs no
     // boundary test, and a kernel disk of radius <= inner needs no coverage test.
     std::vector<float> m_cellInner;
+    // For "across" entries, the sub-cells (m_sub per axis) wholly inside / wholly outside the
+    // boundary, one bit each: a point in such a sub-cell needs no boundary test either.
+    std::vector<uint64_t> m_subIn, m_subOut;
+    uint32_t m_sub[3] = {1, 1, 1}, m_subCount = 1;
 
     // All grouped photons in one kd-tree; m_slotGroup[slot] is the group of the photon at that
     // slot (the second layer's search, filtered by the struck groups).
