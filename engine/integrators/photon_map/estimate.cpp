@@ -8,7 +8,8 @@ size_t KdTreeLookup::gather(const Vec3f& p, const Vec3f& n, uint32_t k, float ma
     thread_local std::vector<PhotonNeighbor> neighbors;
     out.clear();
     if (!m_tree) return 0;
-    m_tree->nearest(p, k, maxDist2, neighbors);
+    nearestWithHint(this, k, maxDist2, neighbors,
+                    [&](float cap) { return m_tree->nearest(p, k, cap, neighbors); });
     out.reserve(neighbors.size());
     const Photon* base = m_tree->photons().data();
     for (const PhotonNeighbor& nb : neighbors) out.push_back({base + nb.slot, nb.d2});

@@ -50,6 +50,50 @@ public:
     }
 };
 
+// Search-radius hints: the squared radius of this thread's previous full k-NN search per lookup.
+// A search first caps itself at 1.5x that radius, which prunes from the first photon on; when
+// the capped search finds k photons they are exactly the k nearest, otherwise it is repeated
+// with the real cap. The result never depends on the hint, but the heap's order (and so the
+// last bits of an estimate's sum) does: the render loop resets the hints at the start of every
+// tile row (resetSearchHints), so an image stays bit-identical for any thread count.
+struct SearchHints {
+    static constexpr int kSlots = 4;
+    const void* owner[kSlots] = {nullptr, nullptr, nullptr, nullptr};
+    float r2[kSlots] = {0, 0, 0, 0};
+    int next = 0;
+    float& of(const void* o) {
+        for (int i = 0; i < kSlots; ++i)
+            if (owner[i] == o) return r2[i];
+        int i = next++ % kSlots;
+        owner[i] = o, r2[i] = 0;
+        return r2[i];
+    }
+};
+inline SearchHints& searchHints() {
+    thread_local SearchHints h;
+    return h;
+}
+inline void resetSearchHints() {
+    searchHints() = SearchHints();
+}
+// The hinted search: search(cap) fills `out` as a max-heap and returns its size.
+template <typename Search>
+size_t nearestWithHint(const void* owner, uint32_t k, float maxDist2,
+                       const std::vector<PhotonNeighbor>& out, Search&& search) {
+    float& hint = searchHints().of(owner);
+    const float guess = hint * 2.25f;
+    if (hint > 0 && guess < maxDist2) {
+        size_t n = search(guess);
+        if (n >= k) {
+            hint = out.front().d2;
+            return n;
+        }
+    }
+    size_t n = search(maxDist2);
+    if (n >= k && k > 0) hint = out.front().d2;
+    return n;
+}
+
 // PM's lookup: one kd-tree over a whole map.
 class KdTreeLookup final : public PhotonLookup {
 public:

@@ -268,10 +268,15 @@ RenderResult PhotonMapIntegrator::render(const Scene& scene, const SceneDesc& de
     uint64_t rays0 = scene.rayCount();
     double t0 = nowSeconds();
     const float reuse = spp > 1 ? ps.pixelReuse : 0.0f;
+    const int tileSize = std::max(1, opt.tileSize);
     result.image = renderPixels(W, H, opt, control, stats, [&](int x, int y, PixelSink& sink) {
         QueryStats& q = qstats.local();
         thread_local PixelEstimateCache causticCache, globalCache;
         causticCache.reset(), globalCache.reset();
+        // Search hints run along one tile row on one thread only (bit-identical images).
+        thread_local int lastX = -2, lastY = -2;
+        if (x % tileSize == 0 || x != lastX + 1 || y != lastY) resetSearchHints();
+        lastX = x, lastY = y;
         for (uint32_t s = 0; s < spp; ++s) {
             Rng rng = pixelRng(rs.seed, W, x, y, s);
             SampledWavelengths wl = sc.sampleWavelengths(rng.uniform());
