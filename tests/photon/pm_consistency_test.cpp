@@ -216,3 +216,81 @@ TEST(PmRender, FinalGatherAgreesWithDirectGlobalReading) {
     std::printf("image mean: global read directly %.4f, final gather %.4f\n", a, b);
     EXPECT_NEAR(b / a, 1.0, 0.03);
 }
+
+namespace {
+// RMSE over all pixels (channel-averaged squares).
+double rmseAll(const std::vector<Vec3f>& a, const std::vector<Vec3f>& b) {
+    return rmse(a, b, std::vector<char>(a.size(), 1));
+}
+} // namespace
+
+TEST(PmRender, PixelReuseMatchesPerSampleEstimates) {
+    // The glass-sphere box at 8 spp, both maps read directly (no final gather, so every photon
+    // query is a cacheable estimate). Same seed: the camera paths and the photon maps are the
+    // same, only reused samples see a neighbour's estimate instead of their own.
+    const std::string keys =
+        "integrator: pm, width: 64, height: 64, spp: 8, max_depth: 8, aovs: [caustic, indirect], "
+        "photons: {caustic: 10000, global: 5000, nearest: 50}, seed: ";
+    auto renderWith = [&](float reuse, uint64_t seed) {
+        SceneDesc d = parseOrDie(glassSphereScene(keys + std::to_string(seed)));
+        d.render.photons.pixelReuse = reuse;
+        return render(d);
+    };
+    RenderResult off = renderWith(0.0f, 3), on = renderWith(0.1f, 3), other = renderWith(0.0f, 4);
+    const double offQueries = off.stats.number("photons", "queries");
+    const double onQueries = on.stats.number("photons", "queries");
+    const double onReused = on.stats.number("photons", "reused_estimates");
+    EXPECT_EQ(off.stats.number("photons", "reused_estimates"), 0);
+    EXPECT_EQ(off.stats.number("photons", "pixel_reuse"), 0);
+    EXPECT_NEAR(on.stats.number("photons", "pixel_reuse"), 0.1, 1e-6);
+    // Every estimate is either made (a query) or reused: the totals match exactly.
+    EXPECT_EQ(onQueries + onReused, offQueries);
+    const double share = onReused / offQueries;
+    EXPECT_GT(share, 0.5);
+
+    const double meanOff = meanRadiance(off.image.pixels), meanOn = meanRadiance(on.image.pixels);
+    const double reuseErr = rmseAll(off.image.pixels, on.image.pixels);
+    const double seedErr = rmseAll(off.image.pixels, other.image.pixels);
+    std::printf("pixel reuse 0.1: %.0f of %.0f estimates reused (%.1f%%), queries %.0f -> %.0f; "
+                "image mean %.5f vs %.5f (%+.3f%%); rmse reuse %.6f, other seed %.6f (%.1f%%)\n",
+                onReused, offQueries, 100 * share, offQueries, onQueries, meanOff, meanOn,
+                100 * (meanOn / meanOff - 1), reuseErr, seedErr, 100 * reuseErr / seedErr);
+    ASSERT_GT(meanOff, 0);
+    EXPECT_NEAR(meanOn / meanOff, 1.0, 0.01);
+    EXPECT_GT(seedErr, 0);
+    EXPECT_LT(reuseErr, 0.25 * seedErr);
+    EXPECT_GT(reuseErr, 0) << "reuse changed nothing: the test would not see a wrong estimate";
+    // The same on the photon estimates alone (caustic + indirect layers; reuse changes nothing
+    // else), where the seed-to-seed difference is the photon maps' noise rather than the
+    // direct-light sampling noise that dominates the image's.
+    auto photonPart = [](const RenderResult& r) {
+        std::vector<Vec3f> px = r.image.aovs.at("caustic");
+        const auto& ind = r.image.aovs.at("indirect");
+        for (size_t i = 0; i < px.size(); ++i) px[i] += ind[i];
+        return px;
+    };
+    const double photonReuseErr = rmseAll(photonPart(off), photonPart(on));
+    const double photonSeedErr = rmseAll(photonPart(off), photonPart(other));
+    std::printf("photon layers: rmse reuse %.6f, other seed %.6f (%.1f%%)\n", photonReuseErr,
+                photonSeedErr, 100 * photonReuseErr / photonSeedErr);
+    // Sharing over the whole radius (the maximum) moves the photon layers further (measured:
+    // about 20 % of the seed difference); 0.1 stays well below that.
+    RenderResult full = renderWith(1.0f, 3);
+    const double fullErr = rmseAll(photonPart(off), photonPart(full));
+    std::printf("pixel reuse 1: %.1f%% reused; photon layers rmse %.6f (%.1f%% of other seed)\n",
+                100 * full.stats.number("photons", "reused_estimates") / offQueries, fullErr,
+                100 * fullErr / photonSeedErr);
+    EXPECT_LT(photonReuseErr, 0.1 * photonSeedErr);
+    EXPECT_GT(fullErr, photonReuseErr);
+    for (const RenderResult* r : {&off, &on, &full})
+        EXPECT_EQ(r->stats.number("counts", "nan_samples"), 0);
+
+    // One sample per pixel: nothing to share, whatever the setting.
+    SceneDesc one = parseOrDie(glassSphereScene(
+        "integrator: pm, width: 24, height: 24, spp: 1, photons: {caustic: 5000, global: 5000}"));
+    one.render.photons.pixelReuse = 0.5f;
+    RenderResult r1 = render(one);
+    EXPECT_GT(r1.stats.number("photons", "queries"), 0);
+    EXPECT_EQ(r1.stats.number("photons", "reused_estimates"), 0);
+    EXPECT_EQ(r1.stats.number("photons", "pixel_reuse"), 0);
+}
