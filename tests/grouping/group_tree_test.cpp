@@ -207,3 +207,106 @@ TEST(GroupTree, EmptyMap) {
     EXPECT_TRUE(map.empty());
     EXPECT_EQ(map.gather({0, 0, 0}, {0, 1, 0}, 10, INFINITY, out), 0u);
 }
+
+TEST(GroupTree, RegionKeySplitsAtBoundaries) {
+    // Two overlapping beams on the floor (A around x = -0.3, B around x = +0.3, radius 0.5) with
+    // different histories, so two groups whose boundaries overlap on -0.2 < x < 0.2.
+    Scene s;
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<float> u(0, 1);
+    for (int beam = 0; beam < 2; ++beam)
+        for (int i = 0; i < 400; ++i) {
+            float r = 0.5f * std::sqrt(u(rng)), t = 2 * kPi * u(rng);
+            Vec3f p((beam ? 0.3f : -0.3f) + r * std::cos(t), 0, r * std::sin(t));
+            s.photons.push_back(makePhoton(p, {0, 1, 0}, 0, uint32_t(s.photons.size())));
+            s.normals.push_back({0, 1, 0});
+            s.histories.add({0, 60u + uint32_t(beam), 0});
+        }
+    Clustering c = clusterHistories(s.histories, 3);
+    GroupedPhotonMap map;
+    map.build(s.photons, s.normals, c, 1.0f, GroupMapSettings{});
+    ASSERT_EQ(map.groups().size(), 2u);
+    const Vec3f up(0, 1, 0);
+    auto struck = [&](const Vec3f& p, const Vec3f& n) {
+        std::vector<uint32_t> g;
+        map.struckGroups(p, n, g);
+        return g;
+    };
+    const Vec3f onlyA1(-0.55f, 0, 0), onlyA2(-0.5f, 0, 0.1f), both1(0, 0, 0),
+        both2(0.05f, 0, -0.1f);
+    const Vec3f onlyB(0.55f, 0, 0), outside(2, 0, 2);
+    ASSERT_EQ(struck(onlyA1, up).size(), 1u);
+    ASSERT_EQ(struck(onlyA2, up), struck(onlyA1, up));
+    ASSERT_EQ(struck(both1, up).size(), 2u);
+    ASSERT_EQ(struck(both2, up).size(), 2u);
+    ASSERT_EQ(struck(onlyB, up).size(), 1u);
+    ASSERT_NE(struck(onlyB, up), struck(onlyA1, up));
+    ASSERT_TRUE(struck(outside, up).empty());
+
+    const uint64_t a = map.regionKey(onlyA1, up), ab = map.regionKey(both1, up);
+    EXPECT_NE(a, 0u);
+    EXPECT_NE(ab, 0u);
+    EXPECT_EQ(map.regionKey(onlyA2, up), a); // same group, another point
+    EXPECT_EQ(map.regionKey(both2, up), ab);
+    EXPECT_NE(a, ab); // A only vs A and B
+    EXPECT_NE(map.regionKey(onlyB, up), a);
+    EXPECT_NE(map.regionKey(onlyB, up), ab);
+    EXPECT_EQ(map.regionKey(outside, up), 0u);
+    EXPECT_EQ(map.regionKey(onlyA1, -up), 0u); // the unlit side of the floor strikes nothing
+    // The key does not depend on what this thread queried before (the cached last query).
+    std::vector<GatheredPhoton> out;
+    map.gather(both1, up, 10, INFINITY, out);
+    EXPECT_EQ(map.regionKey(onlyA1, up), a);
+    map.gather(onlyA1, up, 10, INFINITY, out);
+    EXPECT_EQ(map.regionKey(both1, up), ab);
+    // A plain kd-tree lookup has one region everywhere.
+    PhotonKdTree all(s.photons);
+    EXPECT_EQ(KdTreeLookup(&all, 1.0f).regionKey(onlyA1, up), 0u);
+    EXPECT_EQ(KdTreeLookup(&all, 1.0f).regionKey(outside, up), 0u);
+
+    // Many groups: for random point pairs (half of them close together, so many share their
+    // groups), keys are equal exactly when the struck lists are, and 0 exactly when empty.
+    auto b = buildMap(5, 300);
+    const GroupedPhotonMap& big = b->map;
+    std::uniform_real_distribution<float> w(-2.2f, 2.2f), near(-0.05f, 0.05f);
+    size_t equalNonEmpty = 0, differ = 0, collisions = 0, splits = 0;
+    for (int q = 0; q < 2000; ++q) {
+        int surface = q % 3;
+        Vec3f p, n;
+        if (surface == 0)
+            p = {w(rng), 0, w(rng)}, n = {0, 1, 0};
+        else
+            p = {0, std::abs(w(rng)), w(rng)}, n = {surface == 1 ? -1.0f : 1.0f, 0, 0};
+        Vec3f p2 = p;
+        if (q % 2 == 0) { // a neighbour on the same surface
+            if (surface == 0)
+                p2 += Vec3f(near(rng), 0, near(rng));
+            else
+                p2 += Vec3f(0, near(rng), near(rng));
+        } else if (surface == 0) {
+            p2 = {w(rng), 0, w(rng)};
+        } else {
+            p2 = {0, std::abs(w(rng)), w(rng)};
+        }
+        std::vector<uint32_t> g1, g2;
+        big.struckGroups(p, n, g1);
+        big.struckGroups(p2, n, g2);
+        const uint64_t k1 = big.regionKey(p, n), k2 = big.regionKey(p2, n);
+        ASSERT_EQ(k1 == 0, g1.empty()) << "query " << q;
+        ASSERT_EQ(k2 == 0, g2.empty()) << "query " << q;
+        if (g1 == g2) {
+            ASSERT_EQ(k1, k2) << "query " << q;
+            equalNonEmpty += !g1.empty();
+        } else {
+            ++differ;
+            collisions += k1 == k2;
+            splits += !g1.empty() && !g2.empty();
+        }
+    }
+    std::printf("region keys over 2000 pairs: %zu equal non-empty lists, %zu different (%zu both "
+                "non-empty), %zu collisions\n",
+                equalNonEmpty, differ, splits, collisions);
+    EXPECT_EQ(collisions, 0u);
+    EXPECT_GT(equalNonEmpty, 100u); // the test saw shared regions
+    EXPECT_GT(splits, 100u);        // and boundaries between two non-empty regions
+}
