@@ -66,6 +66,16 @@ struct Built {
     GroupedPhotonMap map;
 };
 
+// A random query on one of makeScene's surfaces (0: the floor, 1 and 2: the wall's two sides)
+// over the beams' extent: the point and the oriented normal.
+void randomQuery(std::mt19937_64& rng, int surface, Vec3f& p, Vec3f& n) {
+    std::uniform_real_distribution<float> u(-2.2f, 2.2f);
+    if (surface == 0)
+        p = {u(rng), 0, u(rng)}, n = {0, 1, 0};
+    else
+        p = {0, std::abs(u(rng)), u(rng)}, n = {surface == 1 ? -1.0f : 1.0f, 0, 0};
+}
+
 std::unique_ptr<Built> buildMap(uint64_t seed, int beams) {
     auto b = std::make_unique<Built>();
     b->scene = makeScene(seed, beams);
@@ -80,17 +90,12 @@ TEST(GroupTree, DoubleLayerMatchesLinearScan) {
     const GroupedPhotonMap& map = b->map;
     EXPECT_EQ(map.groups().size(), b->clustering.validGroupCount());
     std::mt19937_64 rng(9);
-    std::uniform_real_distribution<float> u(-2.2f, 2.2f);
     std::vector<uint32_t> tree, linear, all;
     std::vector<GatheredPhoton> got;
     size_t nonEmpty = 0;
     for (int q = 0; q < 3000; ++q) {
-        int surface = q % 3;
         Vec3f p, n;
-        if (surface == 0)
-            p = {u(rng), 0, u(rng)}, n = {0, 1, 0};
-        else
-            p = {0, std::abs(u(rng)), u(rng)}, n = {surface == 1 ? -1.0f : 1.0f, 0, 0};
+        randomQuery(rng, q % 3, p, n);
         map.struckGroups(p, n, tree); // the grid
         map.struckGroupsLinear(p, n, linear);
         ASSERT_EQ(tree, linear) << "query " << q;
@@ -268,26 +273,16 @@ TEST(GroupTree, RegionKeySplitsAtBoundaries) {
     // groups), keys are equal exactly when the struck lists are, and 0 exactly when empty.
     auto b = buildMap(5, 300);
     const GroupedPhotonMap& big = b->map;
-    std::uniform_real_distribution<float> w(-2.2f, 2.2f), near(-0.05f, 0.05f);
+    std::uniform_real_distribution<float> near(-0.05f, 0.05f);
     size_t equalNonEmpty = 0, differ = 0, collisions = 0, splits = 0;
     for (int q = 0; q < 2000; ++q) {
-        int surface = q % 3;
-        Vec3f p, n;
-        if (surface == 0)
-            p = {w(rng), 0, w(rng)}, n = {0, 1, 0};
-        else
-            p = {0, std::abs(w(rng)), w(rng)}, n = {surface == 1 ? -1.0f : 1.0f, 0, 0};
-        Vec3f p2 = p;
-        if (q % 2 == 0) { // a neighbour on the same surface
-            if (surface == 0)
-                p2 += Vec3f(near(rng), 0, near(rng));
-            else
-                p2 += Vec3f(0, near(rng), near(rng));
-        } else if (surface == 0) {
-            p2 = {w(rng), 0, w(rng)};
-        } else {
-            p2 = {0, std::abs(w(rng)), w(rng)};
-        }
+        const int surface = q % 3;
+        Vec3f p, n, p2, n2;
+        randomQuery(rng, surface, p, n);
+        randomQuery(rng, surface, p2, n2);
+        if (q % 2 == 0) // a neighbour on the same surface instead
+            p2 = p +
+                 (surface == 0 ? Vec3f(near(rng), 0, near(rng)) : Vec3f(0, near(rng), near(rng)));
         std::vector<uint32_t> g1, g2;
         big.struckGroups(p, n, g1);
         big.struckGroups(p2, n, g2);
