@@ -181,3 +181,43 @@ TEST(GpmExperiments, DISABLED_Table51AndLodCurves) {
         }
     }
 }
+
+TEST(GpmRender, PixelReuseKeepsTheLeakAtZero) {
+    // The two rooms at 4 spp, both maps grouped: sharing estimates among a pixel's samples (up to
+    // the whole radius, the maximum) must not carry the left room's light across the wall; the
+    // floor, ceiling and back wall are single facets spanning both rooms, so only the region key
+    // (the struck groups) keeps a right-room sample from a left-room estimate.
+    SceneDesc d = parse(twoRooms("gpm", 500));
+    d.render.spp = 4;
+    double leftOff = 0;
+    for (float reuse : {0.0f, 0.1f, 1.0f}) {
+        SCOPED_TRACE(reuse);
+        d.render.photons.pixelReuse = reuse;
+        RenderResult r = render(d);
+        ASSERT_TRUE(allFinite(r.image));
+        const int W = r.image.width;
+        // The right room as in NoLightLeaksThroughAZeroThicknessWall: every value exactly 0.
+        float peak = 0;
+        for (const std::vector<Vec3f>* layer :
+             {&r.image.pixels, &r.image.aovs.at("indirect"), &r.image.aovs.at("caustic")})
+            for (int y = 0; y < r.image.height; ++y)
+                for (int x = W / 2 + 2; x < W; ++x) {
+                    const Vec3f& v = (*layer)[size_t(y) * size_t(W) + size_t(x)];
+                    peak = std::max({peak, v.x, v.y, v.z});
+                }
+        const double left = meanRegion(r.image, r.image.pixels, 0, W / 2 - 2);
+        const double reused = r.stats.number("photons", "reused_estimates");
+        std::printf("pixel_reuse %.1f: reused %.0f of %.0f estimates; right room peak %g, left "
+                    "room mean %.4f\n",
+                    reuse, reused, reused + r.stats.number("photons", "queries"), peak, left);
+        EXPECT_EQ(peak, 0.0f);
+        if (reuse == 0) {
+            EXPECT_EQ(reused, 0);
+            leftOff = left;
+        } else {
+            EXPECT_GT(reused, 0);
+        }
+        EXPECT_GT(left, 0.1); // the lit room is lit
+        EXPECT_NEAR(left / leftOff, 1.0, 0.01);
+    }
+}
