@@ -375,3 +375,32 @@ TEST(Parser, EmptyValuesAreReportedAtTheirKey) {
     EXPECT_EQ(std::make_pair(errs[2].line, errs[2].column), std::make_pair(7, 5));
     EXPECT_EQ(errs[2].path, "objects[0].material");
 }
+
+TEST(Parser, PixelReuseIsReadRangeCheckedAndPrinted) {
+    auto scene = [](const std::string& integrator, const std::string& photons) {
+        return "version: 1\nrender:\n  integrator: " + integrator + "\n  photons: {" + photons +
+               "}\nlights: [{type: environment, color: 0.2}]\n";
+    };
+    SceneDesc s = parseOk(scene("pm", "pixel_reuse: 0.25"));
+    EXPECT_FLOAT_EQ(s.render.photons.pixelReuse, 0.25f);
+    EXPECT_FLOAT_EQ(parseOk(scene("pm", "caustic: 10")).render.photons.pixelReuse, 0.1f);
+    EXPECT_EQ(parseOk(scene("gpm", "pixel_reuse: 0")).render.photons.pixelReuse, 0.0f);
+    EXPECT_EQ(parseOk(scene("gpm", "pixel_reuse: 1")).render.photons.pixelReuse, 1.0f);
+    auto errs = parseErrors(scene("pm", "pixel_reuse: -0.1"));
+    ASSERT_EQ(errs.size(), 1u);
+    EXPECT_EQ(errs[0].path, "render.photons.pixel_reuse");
+    EXPECT_NE(errs[0].message.find("out of range"), std::string::npos) << errs[0].message;
+
+    // Printed back, and the printed scene parses to the same settings (a fixed point).
+    std::string text = printScene(s);
+    EXPECT_NE(text.find("pixel_reuse: 0.25\n"), std::string::npos) << text;
+    SceneDesc again = parseOk(text);
+    EXPECT_EQ(again.render.photons, s.render.photons);
+    EXPECT_EQ(printScene(again), text);
+    // pt ignores it: listed, and kept through a print.
+    SceneDesc pt = parseOk(scene("pt", "pixel_reuse: 0.25"));
+    EXPECT_EQ(pt.ignoredForIntegrator, std::vector<std::string>{"photons.pixel_reuse"});
+    SceneDesc ptAgain = parseOk(printScene(pt));
+    EXPECT_EQ(ptAgain.ignoredForIntegrator, pt.ignoredForIntegrator);
+    EXPECT_FLOAT_EQ(ptAgain.render.photons.pixelReuse, 0.25f);
+}
