@@ -36,6 +36,7 @@ struct ReproduceArgs {
     std::string outDir = "out/dissertation";
     std::string results; // default OUT/results.md
     std::string scenes = "scenes/dissertation";
+    std::string commit; // of the binary that rendered, named on the page
     double scale = 1.0;
     uint32_t ptSpp = 64;
     std::optional<uint32_t> threads;
@@ -91,25 +92,138 @@ Mask rectMask(int w, int h, int x0, int y0, int x1, int y1) {
     return m;
 }
 
-// Caustic region: pixels whose caustic layer exceeds 5% of its 99th percentile.
-std::optional<Mask> causticRegion(const Image& im) {
+// Caustic region: pixels whose caustic layer exceeds 5% of its 99.9th percentile. Not the 99th:
+// the sphere's focus covers under 1% of the image, so the 99th percentile lies on the walls' level
+// (light the sphere reflects everywhere) and the region was 99% of the image. `largestPart` keeps
+// only the 8-connected part of greatest flux (the sphere's focus, not the highlight on its top).
+std::optional<Mask> causticRegion(const Image& im, bool largestPart) {
     Image c = aovImage(im, "caustic");
     if (c.pixels.empty()) return std::nullopt;
     std::vector<float> l;
     for (auto& p : c.pixels) l.push_back(luminance(p));
     std::sort(l.begin(), l.end());
-    double p99 = l[size_t(0.99 * double(l.size() - 1))];
-    if (!(p99 > 0)) return std::nullopt;
-    return thresholdMask(c, 0.05 * p99);
+    double p999 = l[size_t(0.999 * double(l.size() - 1))];
+    if (!(p999 > 0)) return std::nullopt;
+    Mask m = thresholdMask(c, 0.05 * p999);
+    if (!largestPart) return m;
+    std::vector<int> part(m.inside.size(), -1);
+    std::vector<size_t> stack, best;
+    double bestFlux = -1;
+    for (size_t seed = 0; seed < m.inside.size(); ++seed) {
+        if (!m.inside[seed] || part[seed] >= 0) continue;
+        std::vector<size_t> members;
+        double flux = 0;
+        stack = {seed};
+        part[seed] = int(seed);
+        while (!stack.empty()) {
+            size_t i = stack.back();
+            stack.pop_back();
+            members.push_back(i);
+            flux += luminance(c.pixels[i]);
+            int x = int(i % size_t(m.width)), y = int(i / size_t(m.width));
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) {
+                    int nx = x + dx, ny = y + dy;
+                    if (nx < 0 || ny < 0 || nx >= m.width || ny >= m.height) continue;
+                    size_t j = size_t(ny) * m.width + nx;
+                    if (m.inside[j] && part[j] < 0) part[j] = int(seed), stack.push_back(j);
+                }
+        }
+        if (flux > bestFlux) bestFlux = flux, best = std::move(members);
+    }
+    std::fill(m.inside.begin(), m.inside.end(), 0);
+    for (size_t i : best) m.inside[i] = 1;
+    return m;
 }
 
-std::optional<double> causticEdgeWidth(const Image& im, const Mask& region) {
+// Median 10-90% edge width over radial lines (as radialEdgeWidth measures it) and the standard
+// error of that median from the lines' spread (1.253 σ / √n, σ from the interquartile range).
+struct EdgeWidth {
+    double median = NAN, stdError = NAN;
+};
+std::optional<EdgeWidth> medianEdgeWidth(const Image& c, Vec2f centre, float radius) {
+    const int rays = 64, samples = std::max(16, int(radius * 4));
+    std::vector<double> w;
+    for (int r = 0; r < rays; ++r) {
+        float a = 2.0f * float(M_PI) * (float(r) + 0.5f) / float(rays);
+        Vec2f outside{centre.x + radius * std::cos(a), centre.y + radius * std::sin(a)};
+        auto e =
+            edgeWidth1090(sampleLine(c, outside, centre, samples), radius / double(samples - 1));
+        if (e) w.push_back(*e);
+    }
+    if (w.size() < 4) return std::nullopt;
+    std::sort(w.begin(), w.end());
+    auto q = [&](double f) { return w[size_t(f * double(w.size() - 1))]; };
+    return EdgeWidth{w[w.size() / 2],
+                     1.253 * (q(0.75) - q(0.25)) / 1.349 / std::sqrt(double(w.size()))};
+}
+
+// 3x3 box mean (edge pixels average their in-image neighbours).
+Image boxFiltered(const Image& c) {
+    Image b = c;
+    for (int y = 0; y < c.height; ++y)
+        for (int x = 0; x < c.width; ++x) {
+            Vec3f sum{0, 0, 0};
+            int n = 0;
+            for (int yy = std::max(0, y - 1); yy <= std::min(c.height - 1, y + 1); ++yy)
+                for (int xx = std::max(0, x - 1); xx <= std::min(c.width - 1, x + 1); ++xx)
+                    sum = sum + c.pixels[size_t(yy) * c.width + xx], ++n;
+            b.pixels[size_t(y) * c.width + x] = sum * (1.0f / float(n));
+        }
+    return b;
+}
+
+// The caustic layer's edge width, as measured (raw) and after a 3x3 box mean (box), and the raw
+// width again from the centroid moved 2 px either way along x and y (shifted). Pixel noise moves
+// the 10% and 90% crossings, and a caustic without one radial edge (the brilliant's scattered
+// one) gives widths that depend on where the lines start; a comparison counts only when it comes
+// out the same in every variant.
+struct EdgeStat {
+    std::optional<EdgeWidth> raw, box;
+    std::vector<std::optional<EdgeWidth>> shifted;
+};
+std::optional<EdgeStat> causticEdgeWidth(const Image& im, const Mask& region) {
     Image c = aovImage(im, "caustic");
     if (c.pixels.empty() || region.count() < 4) return std::nullopt;
     auto ctr = centroid(c, &region);
     if (!ctr) return std::nullopt;
     float radius = float(2.0 * std::sqrt(double(region.count()) / M_PI)) + 4.0f;
-    return radialEdgeWidth(c, *ctr, radius, 64);
+    EdgeStat s{medianEdgeWidth(c, *ctr, radius), medianEdgeWidth(boxFiltered(c), *ctr, radius), {}};
+    for (Vec2f d : {Vec2f{2, 0}, Vec2f{-2, 0}, Vec2f{0, 2}, Vec2f{0, -2}})
+        s.shifted.push_back(medianEdgeWidth(c, *ctr + d, radius));
+    return s;
+}
+
+// -1 (a narrower), 1 (a wider), 0 (no difference beyond two combined standard errors) when every
+// variant agrees; 2 when they disagree (not robust); 3 when a variant has no usable width.
+int compareEdges(const EdgeStat& a, const EdgeStat& b) {
+    auto cmp = [](const std::optional<EdgeWidth>& x, const std::optional<EdgeWidth>& y) {
+        if (!x || !y) return 3;
+        double margin = 2 * std::hypot(x->stdError, y->stdError);
+        return x->median + margin < y->median ? -1 : x->median > y->median + margin ? 1 : 0;
+    };
+    std::vector<int> v = {cmp(a.raw, b.raw), cmp(a.box, b.box)};
+    for (size_t i = 0; i < a.shifted.size() && i < b.shifted.size(); ++i)
+        v.push_back(cmp(a.shifted[i], b.shifted[i]));
+    if (std::find(v.begin(), v.end(), 3) != v.end()) return 3;
+    return std::all_of(v.begin(), v.end(), [&](int x) { return x == v[0]; }) ? v[0] : 2;
+}
+std::string edgeText(const EdgeStat& e) {
+    auto one = [](const std::optional<EdgeWidth>& w) {
+        return w ? fmtNumber(w->median, 3) + " ± " + fmtNumber(w->stdError, 2) + " px"
+                 : std::string("-");
+    };
+    double lo = INFINITY, hi = -INFINITY;
+    int missing = 0;
+    for (auto& w : e.shifted)
+        if (w)
+            lo = std::min(lo, w->median), hi = std::max(hi, w->median);
+        else
+            ++missing;
+    std::string moved =
+        lo <= hi ? fmtNumber(lo, 3) + "-" + fmtNumber(hi, 3) + " px" : std::string("-");
+    if (missing && lo <= hi) moved += ", " + std::to_string(missing) + " without";
+    return one(e.raw) + " (3x3 mean: " + one(e.box) + "; moved centroid: " + moved + ")";
 }
 
 struct LodPoint {
@@ -195,9 +309,9 @@ int runReproduce(const ReproduceArgs& a) {
                       dia = "fig5_9_brilliant.yaml";
     std::vector<Run> runs = {
         {"sphere_gpm_unmerged", sph, "5.1", "GPM before merging", gpmValid(0.0001f)},
-        {"sphere_gpm_15", sph, "5.2", "GPM stopped near 15% reduced vertices (valid_fraction 0.2)",
+        {"sphere_gpm_15", sph, "5.2", "GPM, valid_fraction 0.2 (the dissertation's 15% stop)",
          gpmValid(0.2f)},
-        {"sphere_gpm_30", sph, "5.3", "GPM stopped near 30% reduced vertices (valid_fraction 0.55)",
+        {"sphere_gpm_30", sph, "5.3", "GPM, valid_fraction 0.55 (the dissertation's 30% stop)",
          gpmValid(0.55f)},
         {"sphere_pm", sph, "5.4", "standard photon mapping", photon(IntegratorKind::Pm)},
         {"sphere_gpm", sph, "5.5", "GPM to 90% valid photons (the LOD curve's end)",
@@ -280,14 +394,21 @@ int runReproduce(const ReproduceArgs& a) {
     std::strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
     md << "# The dissertation's experiments, reproduced\n\n"
        << "Written by `gpm reproduce -o " << a.outDir << " --scale " << a.scale << "` on " << date
-       << ", machine: " << machine() << ".\n\n";
+       << ", machine: " << machine()
+       << ", commit: " << (a.commit.empty() ? std::string("not given (--commit)") : a.commit)
+       << ".";
+    double renderSeconds = 0;
+    for (Run& r : runs)
+        if (r.result.ok) renderSeconds += r.result.stats.number("phases", "total_s");
+    md << " The renders' total time is " << fmtNumber(renderSeconds, 4)
+       << " s (sum of the runs' total s below; renders reused from the output folder keep the "
+          "time they took when made).\n\n";
     if (a.scale != 1.0)
         md << "**Reduced settings:** this run used `--scale " << a.scale << "`: every image at "
            << a.scale << "× the dissertation's resolution and photon counts × " << a.scale * a.scale
-           << " (photons per pixel kept), the same spp and depths; the engine's render pass is "
-              "currently too slow on this machine for the full settings (`--scale 1`, the "
-              "default). Times below are for these reduced renders, so they are not comparable "
-              "one to one with the dissertation's.\n\n";
+           << " (photons per pixel kept), the same spp and depths, not the full settings "
+              "(`--scale 1`, the default). Times below are for these reduced renders, so they are "
+              "not comparable one to one with the dissertation's.\n\n";
     md << "PT renders use " << a.ptSpp << " spp (the dissertation used 20,000 for fig. 5.11).\n\n";
 
     auto image = [&](const std::string& id) -> std::string {
@@ -312,30 +433,38 @@ int runReproduce(const ReproduceArgs& a) {
     std::optional<Mask> region;
     double pmCaustic = NAN;
     if (ok("sphere_pm")) {
-        region = causticRegion(by["sphere_pm"]->result.image);
+        region = causticRegion(by["sphere_pm"]->result.image, true);
         if (region)
             pmCaustic = meanLuminance(aovImage(by["sphere_pm"]->result.image, "caustic"), &*region);
     }
-    std::map<std::string, double> edge, energy;
+    std::map<std::string, EdgeStat> edge;
+    std::map<std::string, double> energy, reduced;
+    const char* sphereGpm[] = {"sphere_gpm_unmerged", "sphere_gpm_15", "sphere_gpm_30",
+                               "sphere_gpm"};
     for (const char* id :
          {"sphere_gpm_unmerged", "sphere_gpm_15", "sphere_gpm_30", "sphere_gpm", "sphere_pm"}) {
         if (!ok(id)) continue;
         const Image& im = by[id]->result.image;
         double e = region ? meanLuminance(aovImage(im, "caustic"), &*region) / pmCaustic : NAN;
         auto w = region ? causticEdgeWidth(im, *region) : std::nullopt;
-        edge[id] = w ? *w : NAN;
+        if (w) edge[id] = *w;
         energy[id] = e;
+        reduced[id] = gnum(id, "caustic_reduced_vertex_share");
         md << "| " << by[id]->figure << " | " << by[id]->caption << " | " << image(id) << " | "
-           << f3(gnum(id, "caustic_reduced_vertex_share")) << " | "
-           << f3(gnum(id, "caustic_valid_photon_share")) << " | " << f3(e) << " | " << f3(edge[id])
-           << " |\n";
+           << f3(reduced[id]) << " | " << f3(gnum(id, "caustic_valid_photon_share")) << " | "
+           << f3(e) << " | " << (w ? edgeText(*w) : "-") << " |\n";
     }
-    md << "\nCaustic energy: mean of the caustic layer over the caustic region (where PM's caustic "
-          "layer exceeds 5% of its 99th percentile), relative to PM. Edge: median 10-90% width of "
-          "the "
-          "caustic layer along 64 radial lines from the region's centroid.\n\n";
-    if (energy.count("sphere_gpm_unmerged") && energy.count("sphere_gpm_30")) {
-        double u = energy["sphere_gpm_unmerged"], m30 = energy["sphere_gpm_30"];
+    md << "\nCaustic region: the focus under the sphere, i.e. the largest connected part of the "
+          "pixels where PM's caustic layer exceeds 5% of its 99.9th percentile"
+       << (region ? " (" + std::to_string(region->count()) + " px)" : std::string())
+       << ". Caustic energy: mean of the caustic layer over that region, relative to PM. Edge: "
+          "median 10-90% width of the caustic layer along 64 radial lines from the region's "
+          "centroid, ± the standard error of that median from the lines' spread; measured also on "
+          "the layer's 3x3 box mean and from the centroid moved 2 px along x and y (the range "
+          "shown). Two widths differ when they are more than two combined standard errors apart "
+          "in all six measurements.\n\n";
+    if (energy.count("sphere_gpm_unmerged")) {
+        double u = energy["sphere_gpm_unmerged"];
         md << "- **Finding (5.1: no caustic before merging).** Unmerged GPM keeps " << f3(100 * u)
            << "% of PM's caustic energy; "
            << (u < 0.5 ? "agrees: the caustic is mostly lost before merging."
@@ -344,29 +473,72 @@ int runReproduce(const ReproduceArgs& a) {
                          "flux share is " +
                              f3(gnum("sphere_gpm_unmerged", "caustic_dropped_flux_share")) + "%.")
            << "\n";
-        md << "- **Finding (5.2-5.3: the caustic appears by 15% and 30% reduced).** At the 30% "
-              "stop GPM has "
-           << f3(100 * m30)
-           << "% of PM's caustic energy: " << (m30 > 0.8 && m30 < 1.2 ? "agrees." : "differs.")
-           << "\n";
     }
-    if (edge.count("sphere_gpm_30") && edge.count("sphere_pm"))
-        md << "- **Finding (5.3 vs 5.4: sharper edge than PM).** Caustic edge width GPM (30%) "
-           << f3(edge["sphere_gpm_30"]) << " px, GPM (90% valid) "
-           << f3(edge.count("sphere_gpm") ? edge["sphere_gpm"] : NAN) << " px, PM "
-           << f3(edge["sphere_pm"]) << " px: " <<
-            [&] {
-                // The 30% stop when measurable, else the 90%-valid render.
-                double g = edge["sphere_gpm_30"], p = edge["sphere_pm"];
-                const char* which = "GPM (30%)";
-                if (std::isnan(g) && edge.count("sphere_gpm"))
-                    g = edge["sphere_gpm"], which = "GPM (90% valid)";
-                if (std::isnan(g) || std::isnan(p))
-                    return std::string("not measurable (no usable radial step).");
-                return std::string(g < p ? "agrees: " : "differs: ") + which +
-                       (g < p ? " is narrower." : " is not narrower here.");
-            }()
-           << "\n";
+    // The dissertation's stops are at 15% and 30% reduced vertices; ours stop at a valid-photon
+    // fraction, so judge by the reduced share each render reached, not by its label.
+    const char* near30 = nullptr;
+    for (const char* id : sphereGpm)
+        if (energy.count(id) && !std::isnan(reduced[id]) &&
+            (!near30 || std::abs(reduced[id] - 30) < std::abs(reduced[near30] - 30)))
+            near30 = id;
+    if (near30 && energy.count("sphere_gpm_unmerged")) {
+        md << "- **Finding (5.2-5.3: the caustic appears by 15% and 30% reduced, and at 30% "
+              "matches PM).** GPM's caustic energy relative to PM at the reduced vertex share "
+              "each render reached:";
+        const char* sep = " ";
+        for (const char* id : sphereGpm)
+            if (energy.count(id))
+                md << sep << f3(reduced[id]) << "% → " << f3(100 * energy[id]) << "%", sep = ", ";
+        double r = reduced[near30], e = energy[near30];
+        bool at30 = std::abs(r - 30) <= 5, match = e > 0.8 && e < 1.2;
+        const char* first = nullptr; // the least-merged render within 20% of PM's energy
+        for (const char* id : sphereGpm)
+            if (energy.count(id) && energy[id] > 0.8 && energy[id] < 1.2 &&
+                (!first || reduced[id] < reduced[first]))
+                first = id;
+        md << ". ";
+        if (energy.count("sphere_gpm_15")) {
+            double e15 = energy["sphere_gpm_15"];
+            md << "The caustic appears by the " << f3(reduced["sphere_gpm_15"]) << "% stop ("
+               << f3(100 * e15) << "% of PM's energy, from "
+               << f3(100 * energy["sphere_gpm_unmerged"])
+               << "% unmerged): " << (e15 > 0.25 ? "agrees. " : "differs. ");
+        }
+        if (at30)
+            md << "At " << f3(r) << "% reduced it has " << f3(100 * e)
+               << "% of PM's: " << (match ? "agrees." : "differs: not within 20% of PM.");
+        else
+            md << "No render stopped within 5 points of 30% reduced (nearest: " << near30 << " at "
+               << f3(r) << "%), so the match at 30% is not measured here; "
+               << (first ? std::string("within 20% of PM's energy first at ") + f3(reduced[first]) +
+                               "% reduced (" + first + ")."
+                         : std::string("no render comes within 20% of PM's energy."));
+        md << "\n";
+    }
+    if (edge.count("sphere_pm") && near30) {
+        md << "- **Finding (5.3 vs 5.4: sharper edge than PM).** Caustic edge width PM "
+           << edgeText(edge["sphere_pm"]);
+        for (const char* id : {"sphere_gpm_30", "sphere_gpm"})
+            if (edge.count(id))
+                md << ", " << id << " (" << f3(reduced[id]) << "% reduced) " << edgeText(edge[id]);
+        md << ": ";
+        // Judge the render nearest the dissertation's 30% stop, else the fully merged one.
+        const char* g = edge.count(near30) ? near30 : edge.count("sphere_gpm") ? "sphere_gpm" : "";
+        if (!*g)
+            md << "not measurable (no usable radial step).";
+        else {
+            int c = compareEdges(edge[g], edge["sphere_pm"]);
+            md << (c < 0    ? std::string("agrees: ") + g + " is narrower."
+                   : c == 1 ? std::string("differs: ") + g + " is wider."
+                   : c == 0 ? std::string("differs: ") + g +
+                                  " is as wide as PM, within two standard errors."
+                   : c == 2 ? std::string("not decided: ") + g +
+                                  " compares differently with PM in the raw, 3x3-mean and "
+                                  "moved-centroid measurements."
+                            : std::string("not measurable (too few radial lines with a step)."));
+        }
+        md << "\n";
+    }
     md << "\n";
 
     // Figs 5.5-5.6: LOD curves.
@@ -440,24 +612,43 @@ int runReproduce(const ReproduceArgs& a) {
        << image("brilliant_pm") << " | " << image("brilliant_gpm") << " | " << image("brilliant_pt")
        << " |\n\n";
     if (ok("brilliant_pm") && ok("brilliant_gpm")) {
-        auto reg = causticRegion(by["brilliant_pm"]->result.image);
+        auto reg = causticRegion(by["brilliant_pm"]->result.image, false);
         if (reg) {
             auto ep = causticEdgeWidth(by["brilliant_pm"]->result.image, *reg);
             auto eg = causticEdgeWidth(by["brilliant_gpm"]->result.image, *reg);
-            md << "- **Finding (PM blurry, GPM sharp).** Caustic edge width PM "
-               << (ep ? f3(*ep) : "-") << " px, GPM " << (eg ? f3(*eg) : "-")
-               << " px: " << (ep && eg ? (*eg < *ep ? "agrees." : "differs.") : "not measurable.")
+            int c = ep && eg ? compareEdges(*eg, *ep) : 0;
+            md << "Caustic region: pixels where PM's caustic layer exceeds 5% of its 99.9th "
+                  "percentile ("
+               << reg->count() << " px); edge widths as for the sphere.\n\n"
+               << "- **Finding (PM blurry, GPM sharp).** Caustic edge width PM "
+               << (ep ? edgeText(*ep) : "-") << ", GPM " << (eg ? edgeText(*eg) : "-") << ": "
+               << (!(ep && eg) || c == 3
+                       ? "not measurable: fewer than 4 of the 64 radial lines cross a usable step "
+                         "in the raw or a moved-centroid measurement (the caustic is scattered "
+                         "dots, not one edge around a centroid)."
+                   : c < 0  ? "agrees: GPM's is narrower."
+                   : c == 1 ? "differs: GPM's is wider."
+                   : c == 0 ? "differs: as wide as PM's, within two standard errors."
+                            : "not decided: the raw, 3x3-mean and moved-centroid measurements "
+                              "compare differently.")
                << "\n";
             if (ok("brilliant_pt")) {
                 double np = boxResidualNoise(by["brilliant_pt"]->result.image, &*reg);
                 double ng = boxResidualNoise(by["brilliant_gpm"]->result.image, &*reg);
                 double mp = meanLuminance(by["brilliant_pt"]->result.image, &*reg);
-                md << "- **Finding (path tracing still noisy).** Pixel noise (RMS of luminance "
-                      "minus its 3x3 mean) "
-                      "in the caustic region: PT at "
+                // The residual also counts sharp detail (GPM's caustic edges), so it is only an
+                // upper bound on noise: it can show PT noisier than GPM, not GPM as noisy as PT.
+                double npm = boxResidualNoise(by["brilliant_pm"]->result.image, &*reg);
+                double ratio = np / std::max(1e-12, ng);
+                md << "- **Finding (path tracing still noisy).** Pixel residual (RMS of luminance "
+                      "minus its 3x3 mean) in the caustic region: PT at "
                    << a.ptSpp << " spp " << f3(np) << " (" << f3(100 * np / std::max(1e-12, mp))
-                   << "% of its mean), GPM " << f3(ng) << ": "
-                   << (np > 2 * ng ? "agrees." : "differs.") << "\n";
+                   << "% of its mean), GPM " << f3(ng) << ", PM " << f3(npm) << "; PT/GPM "
+                   << f3(ratio) << ": "
+                   << (ratio > 1.25  ? "agrees: PT's residual is the larger."
+                       : ratio < 0.8 ? "differs: GPM's residual is the larger."
+                                     : "differs: no clear difference (within 25%).")
+                   << "\n";
             }
         }
     }
@@ -472,7 +663,12 @@ int runReproduce(const ReproduceArgs& a) {
           "|\n|---|---|---|\n| "
        << image("corner_gpm_10k") << " | " << image("corner_gpm_20k") << " | "
        << image("corner_pm_20k") << " |\n\n";
-    std::map<std::string, double> cornerRatio;
+    // The ratio over the whole band, and over 8 equal slices of it along x: their spread gives
+    // the ratio's standard error (std / √8), so the finding compares ratios against that noise.
+    struct Corner {
+        double ratio = NAN, stdError = NAN;
+    };
+    std::map<std::string, Corner> cornerRatio;
     for (const char* id : {"corner_gpm_10k", "corner_gpm_20k", "corner_pm_20k"}) {
         if (!ok(id)) continue;
         const Image& im = by[id]->result.image;
@@ -480,30 +676,54 @@ int runReproduce(const ReproduceArgs& a) {
         Vec2f l = project(s.camera, im.width, im.height, {-0.6f, 0.0f, -1.0f});
         Vec2f r = project(s.camera, im.width, im.height, {0.6f, 0.0f, -1.0f});
         int band = std::max(2, im.height / 64);
-        Mask edgeBand =
-            rectMask(im.width, im.height, int(l.x), int(l.y) - band, int(r.x), int(l.y) + band);
-        Mask wall = rectMask(im.width, im.height, int(l.x), int(l.y) - 6 * band, int(r.x),
-                             int(l.y) - 4 * band);
-        cornerRatio[id] = meanLuminance(im, &edgeBand) / std::max(1e-12, meanLuminance(im, &wall));
+        auto ratio = [&](int x0, int x1) {
+            Mask edgeBand = rectMask(im.width, im.height, x0, int(l.y) - band, x1, int(l.y) + band);
+            Mask wall =
+                rectMask(im.width, im.height, x0, int(l.y) - 6 * band, x1, int(l.y) - 4 * band);
+            return meanLuminance(im, &edgeBand) / std::max(1e-12, meanLuminance(im, &wall));
+        };
+        const int slices = 8;
+        double sum = 0, sum2 = 0;
+        for (int k = 0; k < slices; ++k) {
+            double v = ratio(int(l.x + (r.x - l.x) * k / slices),
+                             int(l.x + (r.x - l.x) * (k + 1) / slices));
+            sum += v, sum2 += v * v;
+        }
+        double var = std::max(0.0, (sum2 - sum * sum / slices) / (slices - 1));
+        cornerRatio[id] = {ratio(int(l.x), int(r.x)), std::sqrt(var / slices)};
     }
     md << "Corner ratio: mean luminance in a band along the back-floor edge over a band of back "
-          "wall "
-          "just above it.\n\n| run | corner ratio |\n|---|---|\n";
-    for (auto& [id, v] : cornerRatio) md << "| " << id << " | " << f3(v) << " |\n";
+          "wall just above it; ± its standard error from 8 slices of the bands along the edge. "
+          "Two ratios differ when they are more than two combined standard errors "
+          "apart.\n\n| run | corner ratio |\n|---|---|\n";
+    for (auto& [id, v] : cornerRatio)
+        md << "| " << id << " | " << f3(v.ratio) << " ± " << fmtNumber(v.stdError, 2) << " |\n";
     if (cornerRatio.size() == 3) {
-        double g10 = cornerRatio["corner_gpm_10k"], g20 = cornerRatio["corner_gpm_20k"],
+        Corner g10 = cornerRatio["corner_gpm_10k"], g20 = cornerRatio["corner_gpm_20k"],
                p = cornerRatio["corner_pm_20k"];
-        md << "\n- **Finding (dark corner edge with too few photons, less with more).** GPM 10k "
-           << f3(g10 / p) << "× PM's corner ratio, GPM 20k " << f3(g20 / p) << "×: "
-           << (g10 < 0.97 * p && g20 > g10 ? "agrees."
-               : g10 < 0.97 * p ? "partly: the edge is darker but does not improve with 20k."
-                                : "differs: no darker edge measured.")
+        auto below = [](const Corner& a, const Corner& b) {
+            return a.ratio + 2 * std::hypot(a.stdError, b.stdError) < b.ratio;
+        };
+        bool dark = below(g10, p), better = below(g10, g20), dark20 = below(g20, p);
+        md << "\n- **Finding (dark corner edge with too few photons, less with more).** Corner "
+              "ratio GPM 10k "
+           << f3(g10.ratio) << " ± " << fmtNumber(g10.stdError, 2) << ", GPM 20k " << f3(g20.ratio)
+           << " ± " << fmtNumber(g20.stdError, 2) << ", PM 20k " << f3(p.ratio) << " ± "
+           << fmtNumber(p.stdError, 2) << " (GPM " << f3(g10.ratio / p.ratio) << "× and "
+           << f3(g20.ratio / p.ratio) << "× PM's): "
+           << (dark && better ? "agrees: GPM 10k's edge is darker than PM's, and 20k lifts it."
+               : dark ? std::string("partly: GPM 10k's edge is darker than PM's, but 20k does not "
+                                    "measurably lift it") +
+                            (dark20 ? " (GPM 20k's is darker than PM's too)." : ".")
+                      : "differs: GPM 10k's edge is not measurably darker than PM's.")
            << "\n";
     }
 
     // Table 5.1.
     md << "\n## Table 5.1: times (seconds)\n\nDissertation: Intel dual-core 2.66 GHz (2009). Ours: "
-       << machine() << (a.scale != 1.0 ? ", at --scale " + fmtNumber(a.scale, 3) : std::string())
+       << machine() << ", commit " << (a.commit.empty() ? std::string("not given") : a.commit)
+       << ", at --scale " << fmtNumber(a.scale, 3)
+       << (a.scale == 1.0 ? " (the dissertation's resolutions and photon counts)" : " (reduced)")
        << ".\n\n"
        << "| scene | method | cluster (diss.) | cluster (ours) | merge (diss.) | merge (ours) | "
           "photon pass (diss.) | photon pass (ours) | render (diss.) | render (ours) |\n"
@@ -561,6 +781,8 @@ void addReproduceCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--scale", args->scale, "resolution × F, photon counts × F² (default 1 = full)")
         ->check(CLI::Range(0.01, 4.0));
     cmd->add_option("--pt-spp", args->ptSpp, "spp of the path-traced renders (default 64)");
+    cmd->add_option("--commit", args->commit,
+                    "commit of the gpm binary that renders, named on the results page");
     cmd->add_option("--threads", args->threads, "worker threads (0 = all cores)");
     cmd->add_option("--only", args->only, "render only these run ids (comma-separated)")
         ->delimiter(',');
