@@ -326,6 +326,13 @@ size_t GroupedPhotonMap::gather(const Vec3f& p, const Vec3f& n, uint32_t k, floa
     return gatherFrom(struckAt(*this, p, n), p, k, maxDist2, out);
 }
 
+bool GroupedPhotonMap::region(const Vec3f& p, const Vec3f& n, std::vector<RegionEntry>& out) const {
+    const std::vector<uint32_t>& struck = queryAt(*this, p, n).struck;
+    out.resize(struck.size());
+    for (size_t i = 0; i < struck.size(); ++i) out[i] = {struck[i], m_density[struck[i]]};
+    return true;
+}
+
 uint64_t GroupedPhotonMap::regionKey(const Vec3f& p, const Vec3f& n) const {
     const std::vector<uint32_t>& struck = struckAt(*this, p, n);
     if (struck.empty()) return 0;
@@ -416,7 +423,7 @@ bool GroupedPhotonMap::cellOf(const Vec3f& p, uint32_t& cell, uint32_t* sub) con
 
 void GroupedPhotonMap::buildGrid() {
     m_cellStart.clear(), m_cellGroups.clear(), m_cellInner.clear(), m_hdr.clear();
-    m_subIn.clear(), m_subOut.clear();
+    m_subIn.clear(), m_subOut.clear(), m_density.clear();
     if (m_groups.empty()) return;
     // Each group's box: its boundary outline lifted to 3-D, grown by the plane tolerance and
     // by a margin covering the boundary test's own tolerances, then clipped to the sphere's box.
@@ -450,6 +457,19 @@ void GroupedPhotonMap::buildGrid() {
                     g.boxMax,   m_settings.planeTolerance * g.radius,
                     g.center,   dot(g.boundary.plane().origin, g.normal),
                     g.normal,   uint32_t(g.tree.size())};
+    }
+    m_density.assign(m_groups.size(), 0.0f);
+    for (size_t i = 0; i < m_groups.size(); ++i) {
+        const PhotonGroup& g = m_groups[i];
+        std::vector<Vec2f> loop = g.boundary.outline();
+        double area = 0, flux = 0;
+        for (size_t k = 0; k < loop.size(); ++k) area += double(cross(loop[k], loop[(k + 1) % loop.size()]));
+        for (const Photon& ph : g.tree.photons()) {
+            Vec3f pw = ph.relativePower();
+            flux += double(pw.x + pw.y + pw.z) / 3.0;
+        }
+        area = std::max(std::abs(area) * 0.5, 1e-12 * double(g.radius) * double(g.radius) + 1e-30);
+        m_density[i] = float(flux / area);
     }
     Vec3f ext = hi - lo;
     float big = std::max(maxComponent(ext), 1e-6f);

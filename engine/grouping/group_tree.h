@@ -77,6 +77,9 @@ public:
     // A hash of the struck groups at (p, n) (0 when none): pixel reuse never mixes estimates made
     // from different group sets, so a caustic edge stays as sharp as the boundaries make it.
     uint64_t regionKey(const Vec3f& p, const Vec3f& n) const override;
+    bool region(const Vec3f& p, const Vec3f& n, std::vector<RegionEntry>& out) const override;
+    // Flux per unit boundary area of each group (relative power units), for region().
+    const std::vector<float>& groupDensities() const { return m_density; }
 
     // The groups whose sphere, side and boundary accept (p, n), ascending: by the grid (the
     // render path), by the dissertation's double-layer tree, and by a linear scan over all groups
@@ -143,6 +146,7 @@ private:
         uint32_t photons;
     };
     std::vector<GroupHeader> m_hdr;
+    std::vector<float> m_density; // flux / boundary area per group (region weights)
     void absorbNoise(std::span<const Photon> photons, std::span<const Vec3f> normals,
                      const Clustering& c);
     std::vector<uint32_t> m_absorbed;

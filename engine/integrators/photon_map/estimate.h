@@ -44,6 +44,18 @@ public:
     // Which photons this lookup can return at (p, n), as a key: estimates at two points may be
     // shared (pixel reuse) only if their keys are equal. A plain map returns 0 everywhere; a
     // grouped map a hash of the struck groups, so sharing never crosses a group boundary.
+    // Finer than the key (grouped maps): the struck groups at (p, n), ascending, each with the
+    // flux per unit area it brings (its photons' power over its boundary's area). Returns false
+    // for a lookup without groups (then regionKey decides).
+    struct RegionEntry {
+        uint32_t id;
+        float weight;
+    };
+    virtual bool region(const Vec3f& p, const Vec3f& n, std::vector<RegionEntry>& out) const {
+        (void)p, (void)n;
+        out.clear();
+        return false;
+    }
     virtual uint64_t regionKey(const Vec3f& p, const Vec3f& n) const {
         (void)p, (void)n;
         return 0;

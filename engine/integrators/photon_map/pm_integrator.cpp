@@ -56,6 +56,10 @@ inline Vec3f orientedNormal(const Hit& h, const Vec3f& wo) {
 class PixelEstimateCache {
 public:
     static constexpr int kSlots = 8;
+    // Grouped maps: two points share an estimate when their struck groups, weighted by each
+    // group's flux per unit area, agree to this share (weighted Jaccard); crossing the edge of a
+    // group that brings more than ~5 % of the local flux density never shares.
+    static constexpr float kRegionSimilarity = 0.95f;
     void reset() { m_used = 0; }
     // The estimate at (p, n) on `facet` through `lookup`: a cached one or a new one.
     template <typename Make>
@@ -65,11 +69,12 @@ public:
             m_scratch = make();
             return m_scratch;
         }
-        uint64_t key = lookup.regionKey(p, n);
+        const bool grouped = lookup.region(p, n, m_region);
+        const uint64_t key = grouped ? 0 : lookup.regionKey(p, n);
         for (int i = 0; i < m_used; ++i) {
             const Slot& sl = m_slots[i];
-            if (sl.facet == facet && sl.key == key && dot(sl.n, n) > 0.999f &&
-                lengthSquared(p - sl.p) <= sl.reach2) {
+            if (sl.facet == facet && dot(sl.n, n) > 0.999f && lengthSquared(p - sl.p) <= sl.reach2 &&
+                (grouped ? similarity(sl.region, m_region) >= kRegionSimilarity : sl.key == key)) {
                 ++reused;
                 return sl.estimate;
             }
@@ -79,8 +84,28 @@ public:
             m_scratch = e;
             return m_scratch;
         }
-        m_slots[m_used] = {facet, key, p, n, reuse * reuse * e.radius2, e};
-        return m_slots[m_used++].estimate;
+        Slot& sl = m_slots[m_used++];
+        sl.facet = facet, sl.key = key, sl.p = p, sl.n = n, sl.reach2 = reuse * reuse * e.radius2;
+        sl.estimate = e;
+        sl.region.assign(m_region.begin(), m_region.end());
+        return sl.estimate;
+    }
+    // Weighted Jaccard of two ascending region lists (1 when both are empty).
+    static float similarity(const std::vector<PhotonLookup::RegionEntry>& a,
+                            const std::vector<PhotonLookup::RegionEntry>& b) {
+        double both = 0, any = 0;
+        size_t i = 0, j = 0;
+        while (i < a.size() || j < b.size()) {
+            if (j == b.size() || (i < a.size() && a[i].id < b[j].id)) {
+                any += a[i++].weight;
+            } else if (i == a.size() || b[j].id < a[i].id) {
+                any += b[j++].weight;
+            } else {
+                both += a[i].weight, any += a[i].weight;
+                ++i, ++j;
+            }
+        }
+        return any > 0 ? float(both / any) : 1.0f;
     }
 
 private:
@@ -90,8 +115,10 @@ private:
         Vec3f p, n;
         float reach2;
         RadianceEstimate estimate;
+        std::vector<PhotonLookup::RegionEntry> region;
     };
     Slot m_slots[kSlots];
+    std::vector<PhotonLookup::RegionEntry> m_region;
     int m_used = 0;
     RadianceEstimate m_scratch;
 };
