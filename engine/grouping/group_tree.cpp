@@ -10,6 +10,51 @@ namespace gpm {
 
 namespace {
 // Squared distance from q to the segment a-b (double: the grid's margins are tiny).
+// Area moments of a closed loop (signed fan of triangles from the origin; exact for any simple
+// loop), in the order of PhotonGroup::moments, by Dunavant's 6-point rule (exact to degree 4).
+void loopMoments(const std::vector<Vec2f>& loop, double m[9]) {
+    static const double kW[2] = {0.223381589678011, 0.109951743655322};
+    static const double kA[2] = {0.445948490915965, 0.091576213509771}; // the two equal weights
+    for (int i = 0; i < 9; ++i) m[i] = 0;
+    for (size_t i = 0; i < loop.size(); ++i) {
+        const Vec2f a = loop[i], b = loop[(i + 1) % loop.size()];
+        const double area = 0.5 * (double(a.x) * b.y - double(a.y) * b.x);
+        if (area == 0) continue;
+        for (int r = 0; r < 2; ++r) {
+            const double e = kA[r], o = 1 - 2 * e; // barycentrics (o, e, e) and permutations
+            const double bary[3][2] = {{e, e}, {o, e}, {e, o}}; // weights of a and b
+            for (const auto& l : bary) {
+                const double x = l[0] * a.x + l[1] * b.x, y = l[0] * a.y + l[1] * b.y;
+                const double w = kW[r] * area, q = x * x + y * y;
+                m[0] += w, m[1] += w * x, m[2] += w * y, m[3] += w * x * x, m[4] += w * x * y;
+                m[5] += w * y * y, m[6] += w * q * x, m[7] += w * q * y, m[8] += w * q * q;
+            }
+        }
+    }
+}
+
+// ∫ K(|y - q|, r) dμ(y) for moments m of μ (PhotonGroup::moments order), over a disk holding
+// all of μ: the box, Epanechnikov and Silverman kernels are polynomials in |y - q|². T is double
+// (an area) or Vec3d (RGB power).
+template <typename T>
+T kernelIntegral(const T* m, Vec2f q, float r2, KernelKind kernel) {
+    const double qx = q.x, qy = q.y, qq = qx * qx + qy * qy;
+    const T A = m[0], qS1 = m[1] * qx + m[2] * qy, S2 = m[3] + m[5];
+    const T I2 = S2 - qS1 * 2.0 + A * qq;
+    const T qMq = m[3] * (qx * qx) + m[4] * (2 * qx * qy) + m[5] * (qy * qy);
+    const T I4 = m[8] + qMq * 4.0 + A * (qq * qq) - (m[6] * qx + m[7] * qy) * 4.0 + S2 * (2 * qq) -
+                 qS1 * (4 * qq);
+    const double R2 = r2, norm = 1.0 / (double(kPi) * R2);
+    switch (kernel) {
+    case KernelKind::Box:
+        return A * norm;
+    case KernelKind::Epanechnikov:
+        return (A - I2 * (1 / R2)) * (2 * norm);
+    default:
+        return (A - I2 * (2 / R2) + I4 * (1 / (R2 * R2))) * (3 * norm);
+    }
+}
+
 double segmentDistance2(Vec2f a, Vec2f b, Vec2f q) {
     double ex = double(b.x) - a.x, ey = double(b.y) - a.y;
     double wx = double(q.x) - a.x, wy = double(q.y) - a.y;
@@ -65,6 +110,10 @@ void GroupedPhotonMap::build(std::span<const Photon> photons, std::span<const Ve
             Vec3f nrm = Vec3f(normalize(sumN));
             grp.boundary = GroupBoundary::build(pts, nrm, settings.boundaryM, settings.window);
             grp.normal = grp.boundary.plane().n;
+            const std::vector<Vec2f> loop = grp.boundary.outline();
+            loopMoments(loop, grp.moments);
+            for (const Vec2f& v : loop)
+                grp.outlineReach = std::max(grp.outlineReach, std::sqrt(dot(v, v)));
             if (dot(grp.normal, nrm) < 0) grp.normal = -grp.normal; // fitted normals: any sign
             grp.tree.build(std::move(recs));
             recs = {};
@@ -81,6 +130,7 @@ void GroupedPhotonMap::build(std::span<const Photon> photons, std::span<const Ve
     buildNodes(0, m_nodes.size(), 0);
     buildGrid();
     if (settings.absorbNoise && !m_groups.empty()) absorbNoise(photons, normals, c);
+    buildPowerMoments();
     buildShared();
     // One pattern per kernel: K points of equal kernel mass (radius² by the inverse of the
     // kernel's radial mass CDF, golden-angle steps), so the covered share is a count.
@@ -151,6 +201,22 @@ void GroupedPhotonMap::absorbNoise(std::span<const Photon> photons, std::span<co
         }
     });
     m_photonCount += m_absorbed.size();
+}
+
+void GroupedPhotonMap::buildPowerMoments() {
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, m_groups.size(), 64), [&](const auto& r) {
+        for (size_t gi = r.begin(); gi != r.end(); ++gi) {
+            PhotonGroup& g = m_groups[gi];
+            for (Vec3d& v : g.power) v = Vec3d(0, 0, 0);
+            for (const Photon& ph : g.tree.photons()) {
+                const Vec2f y = g.boundary.plane().project(ph.position);
+                const double x = y.x, z = y.y, q = x * x + z * z;
+                const double f[9] = {1, x, z, x * x, x * z, z * z, q * x, q * z, q * q};
+                const Vec3d P(ph.relativePower());
+                for (int i = 0; i < 9; ++i) g.power[i] += P * f[i];
+            }
+        }
+    });
 }
 
 float GroupedPhotonMap::buildNodes(size_t lo, size_t hi, int depth) {
@@ -279,11 +345,11 @@ size_t GroupedPhotonMap::gatherFromGroupTrees(std::span<const uint32_t> groups, 
         const Photon* base = tree.photons().data();
         for (const PhotonNeighbor& x : nb) {
             if (out.size() < k) {
-                out.push_back({base + x.slot, x.d2});
+                out.push_back({base + x.slot, x.d2, gi});
                 std::push_heap(out.begin(), out.end(), cmp);
             } else if (x.d2 < out.front().d2) {
                 std::pop_heap(out.begin(), out.end(), cmp);
-                out.back() = {base + x.slot, x.d2};
+                out.back() = {base + x.slot, x.d2, gi};
                 std::push_heap(out.begin(), out.end(), cmp);
             }
         }
@@ -298,6 +364,7 @@ struct LastQuery {
     uint64_t generation = 0;
     Vec3f p{NAN, NAN, NAN}, n{NAN, NAN, NAN};
     std::vector<uint32_t> struck;
+    std::vector<float> inner; // per struck group: how far p lies inside it by the grid (or < 0)
     float maxInner = 0;
     uint32_t innerGroup = UINT32_MAX; // the struck group p is deepest inside (grid estimate)
     bool matches(const GroupedPhotonMap& m, const Vec3f& q, const Vec3f& qn) const {
@@ -310,7 +377,7 @@ thread_local LastQuery t_last;
 const LastQuery& queryAt(const GroupedPhotonMap& map, const Vec3f& p, const Vec3f& n) {
     LastQuery& last = t_last;
     if (!last.matches(map, p, n)) {
-        map.struckGroups(p, n, last.struck, &last.maxInner, &last.innerGroup);
+        map.struckGroups(p, n, last.struck, &last.maxInner, &last.innerGroup, &last.inner);
         last.map = &map, last.generation = map.generation(), last.p = p, last.n = n;
     }
     return last;
@@ -360,6 +427,17 @@ size_t GroupedPhotonMap::gatherFrom(std::span<const uint32_t> groups, const Vec3
         float d = length(p - m_hdr[g].center) + std::sqrt(m_hdr[g].radius2);
         reach2 = std::max(reach2, d * d * (1 + 1e-5f));
     }
+    if (groups.size() == 1 && held > 4 * size_t(k)) {
+        // One large group (common once the small groups are estimated apart): its own tree,
+        // with the search-radius hint like the shared search.
+        const PhotonKdTree& tree = m_groups[groups[0]].tree;
+        nearestWithHint(this, k, maxDist2, nb,
+                        [&](float cap) { return tree.nearest(p, k, cap, nb); });
+        const Photon* base = tree.photons().data();
+        out.reserve(nb.size());
+        for (const PhotonNeighbor& x : nb) out.push_back({base + x.slot, x.d2, groups[0]});
+        return out.size();
+    }
     if (held <= 4 * size_t(k) || groups.size() == 1)
         return gatherFromGroupTrees(groups, p, k, maxDist2, out);
     if (mark.size() < m_groups.size()) mark.assign(m_groups.size(), 0);
@@ -374,7 +452,7 @@ size_t GroupedPhotonMap::gatherFrom(std::span<const uint32_t> groups, const Vec3
     });
     const Photon* base = m_shared.photons().data();
     out.reserve(nb.size());
-    for (const PhotonNeighbor& x : nb) out.push_back({base + x.slot, x.d2});
+    for (const PhotonNeighbor& x : nb) out.push_back({base + x.slot, x.d2, m_slotGroup[x.slot]});
     return out.size();
 }
 
@@ -634,8 +712,10 @@ void GroupedPhotonMap::buildGrid() {
 }
 
 void GroupedPhotonMap::struckGroups(const Vec3f& p, const Vec3f& n, std::vector<uint32_t>& out,
-                                    float* maxInner, uint32_t* innerGroup) const {
+                                    float* maxInner, uint32_t* innerGroup,
+                                    std::vector<float>* inners) const {
     out.clear();
+    if (inners) inners->clear();
     uint32_t cell;
     uint64_t visited = 0;
     Tally tally;
@@ -656,6 +736,7 @@ void GroupedPhotonMap::struckGroups(const Vec3f& p, const Vec3f& n, std::vector<
             if (in < 0 && (m_subOut[e] & bit)) continue;
             if (accepts(gi, p, n, &tally, in >= 0 || (m_subIn[e] & bit))) { // ascending lists
                 out.push_back(gi);
+                if (inners) inners->push_back(in);
                 if (in > inner || innerG == UINT32_MAX) inner = std::max(inner, in), innerG = gi;
             }
         }
@@ -705,6 +786,130 @@ float GroupedPhotonMap::coverageOf(std::span<const uint32_t> groups, const Vec3f
     double wIn = in, wAll = double(pat.size());
     float c = wAll > 0 ? float(wIn / wAll) : 1.0f;
     return std::clamp(c, m_settings.minCoverage, 1.0f);
+}
+
+float GroupedPhotonMap::groupCoverage(uint32_t gi, const Vec3f& p, const Vec3f& n, float r2,
+                                      KernelKind kernel, float inner, bool wholeInside) const {
+    if (!(r2 > 0) || (inner >= 0 && inner * inner >= r2)) return 1.0f;
+    const PhotonGroup& g = m_groups[gi];
+    const GroupBoundary& b = g.boundary;
+    const Vec2f q = b.plane().project(p);
+    const float r = std::sqrt(r2);
+    const double qq = double(q.x) * q.x + double(q.y) * q.y;
+    if (kernel != KernelKind::Cone && g.moments[0] > 0 &&
+        (wholeInside || std::sqrt(qq) + g.outlineReach <= r)) {
+        // The disk holds the whole boundary: the kernel's integral over it, exactly, from its
+        // moments (the kernels are polynomials in |y - q|²). A small group far inside a large
+        // disk gets its true share, however small (the 64-point pattern would see 0 or 1 point).
+        return float(std::clamp(kernelIntegral(g.moments, q, r2, kernel), 1e-6, 1.0));
+    }
+    if (b.containsDisk2d(q, r)) return 1.0f;
+    const uint32_t one[1] = {gi};
+    return coverageOf(one, p, n, r2, kernel);
+}
+
+bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k, float maxDist2,
+                                      KernelKind kernel, WeightedGather& out) const {
+    if (!m_settings.coverageNormalisation) return false;
+    const LastQuery& q = queryAt(*this, p, n);
+    thread_local std::vector<uint32_t> large;
+    thread_local std::vector<std::pair<uint32_t, float>> seen; // group, its coverage
+    large.clear(), seen.clear();
+    out.photons.clear(), out.weight.clear();
+    out.summed = Vec3f(0, 0, 0), out.summedPhotons = 0;
+    out.radius2 = 0, out.coverage = 1;
+    auto innerOf = [&](size_t idx) { return idx < q.inner.size() ? q.inner[idx] : -1.0f; };
+    for (uint32_t g : q.struck)
+        if (m_hdr[g].photons > k) large.push_back(g);
+    double covSum = 0;
+    bool clamped = false;
+    auto note = [&](float c, bool exact = false) { // exact shares are never clamped
+        clamped |= !exact && c <= m_settings.minCoverage;
+        covSum += c;
+    };
+    // The large groups: one k-nearest search over all of them, one disk.
+    if (!large.empty()) {
+        gatherFrom(large, p, k, maxDist2, out.photons);
+        if (!out.photons.empty()) {
+            const float r2 = estimateRadius2Of(out.photons, k, maxDist2);
+            const bool exhausted = out.photons.size() < k && !(maxDist2 < INFINITY);
+            out.radius2 = r2;
+            out.weight.resize(out.photons.size(), 0.0f);
+            float cu = 1; // the union's share (perGroupCoverage off)
+            if (!m_settings.perGroupCoverage && r2 > 0) {
+                // As kernelCoverage: the disk inside the large group p is deepest in (the grid's
+                // inner distance, else one exact pass), else the pattern over the union.
+                float best = -1;
+                uint32_t deepest = UINT32_MAX;
+                for (size_t si = 0; si < q.struck.size(); ++si)
+                    if (m_hdr[q.struck[si]].photons > k && innerOf(si) >= best)
+                        best = innerOf(si), deepest = q.struck[si];
+                bool whole = best > 0 && best * best >= r2;
+                if (!whole && deepest != UINT32_MAX) {
+                    const GroupBoundary& b = m_groups[deepest].boundary;
+                    whole = b.containsDisk2d(b.plane().project(p), std::sqrt(r2));
+                }
+                cu = whole ? 1.0f : coverageOf(large, p, n, r2, kernel);
+                seen.push_back({UINT32_MAX, cu});
+                note(cu);
+            }
+            for (size_t i = 0; r2 > 0 && i < out.photons.size(); ++i) {
+                const GatheredPhoton& x = out.photons[i];
+                float c = m_settings.perGroupCoverage ? -1.0f : cu;
+                for (size_t j = 0; c < 0 && j < seen.size(); ++j)
+                    if (seen[j].first == x.source) c = seen[j].second;
+                if (c < 0) {
+                    auto it = std::lower_bound(q.struck.begin(), q.struck.end(), x.source);
+                    c = groupCoverage(x.source, p, n, r2, kernel,
+                                      innerOf(size_t(it - q.struck.begin())));
+                    seen.push_back({x.source, c});
+                    note(c);
+                }
+                float w = kernelWeight(kernel, x.d2, r2);
+                if (exhausted && !(x.d2 < r2)) w = 1.0f / (kPi * r2);
+                out.weight[i] = w / c;
+            }
+        }
+    }
+    // The small groups, each alone over a disk holding its whole boundary (and so all its
+    // photons), from the moments: O(1) per group, no photon read. With a max_radius cap, or the
+    // cone kernel (not a polynomial), its photons go through the weights instead.
+    const bool capped = maxDist2 < INFINITY;
+    for (size_t si = 0; si < q.struck.size(); ++si) {
+        const uint32_t g = q.struck[si];
+        if (m_hdr[g].photons > k) continue;
+        const PhotonGroup& grp = m_groups[g];
+        const Vec2f qp = grp.boundary.plane().project(p);
+        const float reach = std::sqrt(dot(qp, qp)) + grp.outlineReach;
+        const float r2 = reach * reach * (1 + 1e-4f);
+        if (!(r2 > 0)) continue;
+        if (!capped && kernel != KernelKind::Cone && grp.moments[0] > 0) {
+            const float c = groupCoverage(g, p, n, r2, kernel, -1, true);
+            note(c, true);
+            const Vec3d sum = kernelIntegral(grp.power, qp, r2, kernel) * (1.0 / double(c));
+            out.summed += Vec3f(sum);
+            out.summedPhotons += m_hdr[g].photons;
+        } else {
+            const float c = groupCoverage(g, p, n, r2, kernel, innerOf(si));
+            note(c);
+            for (const Photon& ph : grp.tree.photons()) {
+                float d2 = lengthSquared(ph.position - p);
+                if (d2 > maxDist2) continue;
+                out.photons.push_back({&ph, d2, g});
+                out.weight.push_back(kernelWeight(kernel, d2, r2) / c);
+            }
+        }
+        if (large.empty()) out.radius2 = std::max(out.radius2, r2);
+    }
+    const size_t groupsSeen = seen.size() + (q.struck.size() - large.size());
+    if (groupsSeen > 0 && (!out.photons.empty() || out.summedPhotons > 0)) {
+        out.coverage = float(covSum / double(groupsSeen));
+        GroupQueryCounters& ctr = m_counters.local();
+        ++ctr.coverageQueries;
+        ctr.coverageMicros += uint64_t(double(out.coverage) * 1e6);
+        ctr.coverageClamped += clamped;
+    }
+    return true;
 }
 
 size_t GroupedPhotonMap::memoryBytes() const {

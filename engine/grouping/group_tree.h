@@ -35,6 +35,13 @@ struct GroupMapSettings {
     bool coverageNormalisation = true;
     uint32_t coverageSamples = 64;
     float minCoverage = 0.125f;
+    // The struck groups of more than N photons share one N-nearest disk; their photons are
+    // normalised by the covered share of the union of those groups' boundaries (false, the
+    // default: one share per query, as fast as before) or each by its own group's share (true:
+    // also corrects one large group's edge lying inside another's; several pattern tests per
+    // query, ~3x the brilliant's render pass). Groups of at most N photons are always estimated
+    // alone with their own exact share (docs/gpm.md, decision 8).
+    bool perGroupCoverage = false;
 };
 
 // One valid group.
@@ -47,6 +54,14 @@ struct PhotonGroup {
     PhotonKdTree tree;
     // A box holding every point the group accepts (sphere, plane slab and boundary), for the grid.
     Vec3f boxMin{0, 0, 0}, boxMax{0, 0, 0};
+    // The boundary's area moments in its plane's coordinates (about C), for the exact kernel
+    // share of a disk holding the whole boundary: ∫1, ∫x, ∫y, ∫x², ∫xy, ∫y², ∫|y|²x, ∫|y|²y,
+    // ∫|y|⁴; and the largest distance of an outline vertex from C.
+    double moments[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+    float outlineReach = 0;
+    // The same moments of its photons' relative power (RGB; absorbed noise included), so a
+    // small group's whole kernel sum is O(1): Σ P, Σ P x, ..., Σ P |y|⁴.
+    Vec3d power[9];
 };
 
 // Per-query work, summed over all queries. Each thread counts into its own block (shared atomics
@@ -74,6 +89,21 @@ public:
     bool empty() const override { return m_groups.empty(); }
     float kernelCoverage(const Vec3f& p, const Vec3f& n, float r2,
                          KernelKind kernel) const override;
+    // The render path's estimate (docs/gpm.md, decision 8): the struck groups of more than k
+    // photons share one k-nearest search, each photon's kernel weight divided by its *own*
+    // group's covered share (groupCoverage), not the union's; a struck group of at most k photons
+    // is estimated alone over a disk holding its whole boundary, from its moments (O(1)). (The
+    // union's share and one disk for all lost small groups lying inside larger ones: 79 % of
+    // the flux on the glass-sphere test.)
+    bool gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k, float maxDist2,
+                        KernelKind kernel, WeightedGather& out) const override;
+    // The share of the kernel's mass over the disk (p, r2) inside one group's boundary. `inner`:
+    // how far p is known to lie inside it (the grid's classification; < 0 unknown).
+    // wholeInside: the caller knows the disk holds the whole boundary (a group estimated alone:
+    // its outline's vertices are its photons, all within the disk); the share is then exact, from
+    // the boundary's moments (box, Epanechnikov and Silverman kernels).
+    float groupCoverage(uint32_t group, const Vec3f& p, const Vec3f& n, float r2, KernelKind kernel,
+                        float inner = -1, bool wholeInside = false) const;
     // A hash of the struck groups at (p, n) (0 when none): pixel reuse never mixes estimates made
     // from different group sets, so a caustic edge stays as sharp as the boundaries make it.
     uint64_t regionKey(const Vec3f& p, const Vec3f& n) const override;
@@ -88,7 +118,8 @@ public:
     // lie inside a struck group's boundary (from the grid's per-cell classification; 0 if none):
     // a kernel disk of smaller radius is then wholly covered.
     void struckGroups(const Vec3f& p, const Vec3f& n, std::vector<uint32_t>& out,
-                      float* maxInner = nullptr, uint32_t* innerGroup = nullptr) const;
+                      float* maxInner = nullptr, uint32_t* innerGroup = nullptr,
+                      std::vector<float>* inners = nullptr) const;
     void struckGroupsTree(const Vec3f& p, const Vec3f& n, std::vector<uint32_t>& out) const;
     void struckGroupsLinear(const Vec3f& p, const Vec3f& n, std::vector<uint32_t>& out) const;
     // N nearest among the photons of the given groups: one search in the shared tree of all
@@ -147,6 +178,7 @@ private:
     };
     std::vector<GroupHeader> m_hdr;
     std::vector<float> m_density; // flux / boundary area per group (region weights)
+    void buildPowerMoments(); // PhotonGroup::power, after absorbNoise
     void absorbNoise(std::span<const Photon> photons, std::span<const Vec3f> normals,
                      const Clustering& c);
     std::vector<uint32_t> m_absorbed;

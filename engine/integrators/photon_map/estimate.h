@@ -16,7 +16,10 @@ namespace gpm {
 struct GatheredPhoton {
     const Photon* photon;
     float d2;
+    uint32_t source = 0; // the lookup's own tag (a grouped map: the photon's group), in padding
 };
+
+struct WeightedGather;
 
 // A photon search. Implementations must be thread-safe for concurrent const calls.
 class PhotonLookup {
@@ -40,6 +43,17 @@ public:
                                  KernelKind kernel) const {
         (void)p, (void)n, (void)r2, (void)kernel;
         return 1.0f;
+    }
+    // A lookup that weights its photons itself, which estimateRadiance prefers (a grouped map,
+    // docs/gpm.md decision 8: each group's density over its own disk and boundary). Fills
+    // out.photons and out.weight[i], the kernel weight of photons[i] already divided by the
+    // covered kernel share where such photons can lie; out.radius2 is the estimate disk (for
+    // statistics and pixel reuse). Returns false when this lookup does not (then gather(),
+    // kernelWeight and kernelCoverage make the estimate).
+    virtual bool gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k, float maxDist2,
+                                KernelKind kernel, WeightedGather& out) const {
+        (void)p, (void)n, (void)k, (void)maxDist2, (void)kernel, (void)out;
+        return false;
     }
     // Which photons this lookup can return at (p, n), as a key: estimates at two points may be
     // shared (pixel reuse) only if their keys are equal. A plain map returns 0 everywhere; a
@@ -105,6 +119,19 @@ size_t nearestWithHint(const void* owner, uint32_t k, float maxDist2,
     if (n >= k && k > 0) hint = out.front().d2;
     return n;
 }
+
+// Photons with their own kernel weights (PhotonLookup::gatherWeighted).
+struct WeightedGather {
+    std::vector<GatheredPhoton> photons;
+    std::vector<float> weight;
+    // Photons the lookup summed itself (Σ relative power × weight, RGB; a grouped map's small
+    // groups), evaluated at wi = the surface normal: exact for the Lambertian receivers the
+    // render pass estimates at.
+    Vec3f summed{0, 0, 0};
+    uint32_t summedPhotons = 0;
+    float radius2 = 0;
+    float coverage = 1; // the photons' mean covered share (statistics)
+};
 
 // PM's lookup: one kd-tree over a whole map.
 class KdTreeLookup final : public PhotonLookup {
@@ -172,6 +199,12 @@ inline float estimateRadius2(size_t found, uint32_t k, float farthestD2, float m
 
 // The estimate from already gathered photons: L = scale Σ f(wi) Φ K(d), over photons with
 // dot(wi, n) > 0. `bsdf(wi)` returns the RGB BSDF value f(wi, wo) (wo fixed by the caller).
+inline float estimateRadius2Of(const std::vector<GatheredPhoton>& photons, uint32_t k,
+                               float maxDist2) {
+    float far2 = 0;
+    for (const GatheredPhoton& g : photons) far2 = std::max(far2, g.d2);
+    return estimateRadius2(photons.size(), k, far2, maxDist2);
+}
 template <typename Bsdf>
 RadianceEstimate estimateFromPhotons(const std::vector<GatheredPhoton>& photons, uint32_t k,
                                      float maxDist2, float powerScale, const Vec3f& n,
@@ -179,9 +212,7 @@ RadianceEstimate estimateFromPhotons(const std::vector<GatheredPhoton>& photons,
     RadianceEstimate est;
     est.found = uint32_t(photons.size());
     if (photons.empty()) return est;
-    float far2 = 0;
-    for (const GatheredPhoton& g : photons) far2 = std::max(far2, g.d2);
-    est.radius2 = estimateRadius2(photons.size(), k, far2, maxDist2);
+    est.radius2 = estimateRadius2Of(photons, k, maxDist2);
     if (!(est.radius2 > 0)) return est; // all photons exactly at the query point: no area
     // An exhausted search (fewer than k photons and no cap: every photon the lookup can return
     // is here) has no unseen photon beyond the farthest; the farthest is then counted too, at
@@ -202,14 +233,39 @@ RadianceEstimate estimateFromPhotons(const std::vector<GatheredPhoton>& photons,
     return est;
 }
 
+// The estimate from photons the lookup weighted itself (PhotonLookup::gatherWeighted).
+template <typename Bsdf>
+RadianceEstimate estimateFromWeighted(const WeightedGather& g, float powerScale, const Vec3f& n,
+                                      Bsdf&& bsdf) {
+    RadianceEstimate est;
+    est.found = uint32_t(g.photons.size()) + g.summedPhotons;
+    est.used = g.summedPhotons;
+    est.radius2 = g.radius2;
+    est.coverage = g.coverage;
+    Vec3f sum(0, 0, 0);
+    if (g.summedPhotons > 0) sum = bsdf(n) * g.summed;
+    for (size_t i = 0; i < g.photons.size(); ++i) {
+        Vec3f wi = g.photons[i].photon->incident();
+        if (dot(wi, n) <= 0) continue;
+        ++est.used;
+        if (g.weight[i] == 0) continue;
+        sum += bsdf(wi) * g.photons[i].photon->relativePower() * g.weight[i];
+    }
+    est.radiance = sum * powerScale;
+    return est;
+}
+
 // Gathers through `lookup` and estimates (thread-local scratch; safe to call from any thread).
 template <typename Bsdf>
 RadianceEstimate estimateRadiance(const PhotonLookup& lookup, const Vec3f& p, const Vec3f& n,
                                   const EstimateSettings& s, Bsdf&& bsdf) {
     thread_local std::vector<GatheredPhoton> scratch;
+    thread_local WeightedGather weighted;
     if (lookup.empty() || s.nearest == 0) return {};
     float maxD2 =
         s.maxRadius > 0 ? s.maxRadius * s.maxRadius : std::numeric_limits<float>::infinity();
+    if (lookup.gatherWeighted(p, n, s.nearest, maxD2, s.kernel, weighted))
+        return estimateFromWeighted(weighted, lookup.powerScale(), n, std::forward<Bsdf>(bsdf));
     lookup.gather(p, n, s.nearest, maxD2, scratch);
     RadianceEstimate e = estimateFromPhotons(scratch, s.nearest, maxD2, lookup.powerScale(), n,
                                              s.kernel, std::forward<Bsdf>(bsdf));

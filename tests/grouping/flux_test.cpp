@@ -1,0 +1,363 @@
+// Flux conservation of the grouped caustic map (issue 5): the caustic irradiance integrated over
+// the glass-sphere scene's floor must carry the floor's caustic photon flux, for pm's map and for
+// the grouped map (minus the reported dropped share), up to the edge blur at the floor's rim.
+#include "engine/grouping/group_tree.h"
+#include "engine/integrators/gpm/gpm_integrator.h"
+#include "engine/integrators/photon_map/photon_tracer.h"
+#include "engine/scene/scene.h"
+#include "sceneformat/parser.h"
+#include "tests/photon/pm_scenes.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <string>
+
+using namespace gpm;
+
+namespace {
+struct Traced {
+    std::unique_ptr<Scene> scene;
+    SceneDesc desc;
+    PhotonPassResult pass;
+};
+
+Traced traceGlassSphere() {
+    Traced t;
+    // The scene of GpmRender.GlassSphereCausticStatsAndDeterminism (gpm_render_test.cpp): the
+    // photon tests' glass-sphere box with the sphere at 3 subdivisions.
+    std::string yaml = test::glassSphereScene(
+        "integrator: gpm, width: 48, height: 48, spp: 2, max_depth: 8, "
+        "photons: {caustic: 30000, global: 0, nearest: 50}, aovs: [caustic]");
+    const size_t at = yaml.find("subdivisions: 4");
+    EXPECT_NE(at, std::string::npos);
+    if (at != std::string::npos) yaml.replace(at, 15, "subdivisions: 3");
+    t.desc = test::parseOrDie(yaml);
+    if (t.desc.objects.empty()) return t;
+    t.scene = std::make_unique<Scene>(t.desc, SpectralContext{});
+    PhotonTracerSettings st;
+    st.causticTarget = t.desc.render.photons.caustic;
+    st.maxDepth = t.desc.render.maxDepth;
+    st.seed = t.desc.render.seed;
+    st.recordHistories = true;
+    t.pass = tracePhotons(*t.scene, st, RenderControl{});
+    return t;
+}
+
+bool onFloor(const Photon& ph) {
+    return std::abs(ph.position.y) < 1e-4f && ph.incident().y > 0;
+}
+double grey(const Vec3f& v) {
+    return (double(v.x) + double(v.y) + double(v.z)) / 3.0;
+}
+// The flux (W, grey) of the photons landing on the floor's lit side.
+double floorFluxOf(const std::vector<Photon>& photons, float powerScale) {
+    double f = 0;
+    for (const Photon& ph : photons)
+        if (onFloor(ph)) f += grey(ph.relativePower()) * powerScale;
+    return f;
+}
+double groupedFloorFlux(const GroupedPhotonMap& gm) {
+    double f = 0;
+    for (const PhotonGroup& g : gm.groups()) f += floorFluxOf(g.tree.photons(), gm.powerScale());
+    return f;
+}
+// The grouped map with one setting changed: each large group normalised by its own share.
+void buildPerGroup(const Traced& t, const GroupingReport& rep, GroupedPhotonMap& out) {
+    std::vector<Vec3f> normals;
+    receiverSidedHistories(t.pass.caustic, facetNormals(*t.scene), normals);
+    GroupMapSettings ms;
+    ms.boundaryM = t.desc.render.grouping.boundaryM;
+    ms.perGroupCoverage = true;
+    out.build(t.pass.caustic.photons, normals, rep.merge.clustering, t.pass.caustic.powerScale, ms);
+}
+
+// Irradiance (E = π L for albedo 1) integrated over the floor on a res × res grid of cell centres.
+// unionCoverage: the estimate before the fix (one disk over all struck groups' photons, divided
+// by the kernel share covered by the union of their boundaries: kernelCoverage).
+double floorIntegral(const PhotonLookup& lookup, const EstimateSettings& es, int res,
+                     bool unionCoverage = false) {
+    const double cell = 2.0 / res;
+    const Vec3f n(0, 1, 0);
+    std::vector<GatheredPhoton> got;
+    double sum = 0;
+    for (int j = 0; j < res; ++j)
+        for (int i = 0; i < res; ++i) {
+            Vec3f p(float(-1 + (i + 0.5) * cell), 0.0f, float(-1 + (j + 0.5) * cell));
+            RadianceEstimate e;
+            if (unionCoverage) {
+                lookup.gather(p, n, es.nearest, INFINITY, got);
+                e = estimateFromPhotons(got, es.nearest, INFINITY, lookup.powerScale(), n,
+                                        es.kernel, [](const Vec3f&) { return Vec3f(kInvPi); });
+                if (e.used > 0 && e.radius2 > 0)
+                    e.radiance = e.radiance / lookup.kernelCoverage(p, n, e.radius2, es.kernel);
+            } else {
+                e = estimateRadianceDiffuse(lookup, p, n, Vec3f(1, 1, 1), es);
+            }
+            sum += grey(e.radiance) * kPi * cell * cell;
+        }
+    return sum;
+}
+
+// Candidate estimators on the grouped map, integrated like floorIntegral: the union gather with
+// the coverage of each contributing group (perGroupCoverage), or each struck group estimated alone
+// (its own N nearest and coverage) and summed.
+double floorIntegralVariant(const GroupedPhotonMap& gm, const EstimateSettings& es, int res,
+                            bool separate) {
+    std::vector<std::pair<const Photon*, uint32_t>> ranges;
+    for (uint32_t g = 0; g < gm.groups().size(); ++g)
+        ranges.push_back({gm.groups()[g].tree.photons().data(), g});
+    std::sort(ranges.begin(), ranges.end());
+    auto groupOf = [&](const Photon* ph) {
+        auto it = std::upper_bound(ranges.begin(), ranges.end(), std::make_pair(ph, UINT32_MAX));
+        return (it - 1)->second;
+    };
+    const double cell = 2.0 / res;
+    const Vec3f n(0, 1, 0);
+    auto bsdf = [](const Vec3f&) { return Vec3f(kInvPi); };
+    std::vector<uint32_t> struck;
+    std::vector<GatheredPhoton> got, part;
+    double sum = 0;
+    for (int j = 0; j < res; ++j)
+        for (int i = 0; i < res; ++i) {
+            Vec3f p(float(-1 + (i + 0.5) * cell), 0.0f, float(-1 + (j + 0.5) * cell));
+            gm.struckGroupsLinear(p, n, struck);
+            if (struck.empty()) continue;
+            double L = 0;
+            if (separate) {
+                for (uint32_t g : struck) {
+                    uint32_t one[1] = {g};
+                    gm.gatherFromGroupTrees(one, p, es.nearest, INFINITY, got);
+                    RadianceEstimate e = estimateFromPhotons(got, es.nearest, INFINITY,
+                                                             gm.powerScale(), n, es.kernel, bsdf);
+                    if (e.radius2 > 0)
+                        L += grey(e.radiance) / gm.coverageOf(one, p, n, e.radius2, es.kernel);
+                }
+            } else {
+                gm.gatherFromGroupTrees(struck, p, es.nearest, INFINITY, got);
+                RadianceEstimate e = estimateFromPhotons(got, es.nearest, INFINITY, gm.powerScale(),
+                                                         n, es.kernel, bsdf);
+                if (!(e.radius2 > 0)) continue;
+                for (uint32_t g : struck) {
+                    part.clear();
+                    for (auto& x : got)
+                        if (groupOf(x.photon) == g) part.push_back(x);
+                    if (part.empty()) continue;
+                    // The same disk as the union's: the kernel over radius² e.radius2.
+                    double s = 0;
+                    bool exhausted = got.size() < es.nearest;
+                    for (auto& x : part) {
+                        float w = kernelWeight(es.kernel, x.d2, e.radius2);
+                        if (exhausted && !(x.d2 < e.radius2)) w = 1.0f / (kPi * e.radius2);
+                        s += grey(x.photon->relativePower()) * w;
+                    }
+                    uint32_t one[1] = {g};
+                    L += s * kInvPi * gm.powerScale() /
+                         gm.coverageOf(one, p, n, e.radius2, es.kernel);
+                }
+            }
+            sum += L * kPi * cell * cell;
+        }
+    return sum;
+}
+} // namespace
+
+// Manual measurement (run with --gtest_also_run_disabled_tests): where the grouped map's flux goes.
+TEST(CausticFlux, DISABLED_GlassSphereBreakdown) {
+    Traced t = traceGlassSphere();
+    ASSERT_TRUE(t.scene);
+    const PhotonMapData& map = t.pass.caustic;
+    const double floorFlux = floorFluxOf(map.photons, map.powerScale);
+    PhotonKdTree tree(map.photons);
+    KdTreeLookup pm(&tree, map.powerScale);
+    GroupedPhotonMap gm;
+    GroupingReport rep =
+        buildGroupedMap(map, *t.scene, t.desc.render.grouping, RenderControl{}, gm);
+    EstimateSettings es;
+    es.nearest = t.desc.render.photons.nearest;
+    double groupedFloor = 0, ownOutside = 0, ownOutsideFlux = 0;
+    size_t floorGroups = 0;
+    std::map<int, int> bySize; // log2 size -> groups
+    for (uint32_t g = 0; g < gm.groups().size(); ++g) {
+        const PhotonGroup& grp = gm.groups()[g];
+        bool floor = false;
+        std::vector<uint32_t> struck;
+        for (const Photon& ph : grp.tree.photons()) {
+            if (!onFloor(ph)) continue;
+            floor = true;
+            double f = grey(ph.relativePower()) * map.powerScale;
+            groupedFloor += f;
+            gm.struckGroupsLinear(ph.position, grp.normal, struck);
+            if (std::find(struck.begin(), struck.end(), g) == struck.end())
+                ++ownOutside, ownOutsideFlux += f;
+        }
+        if (floor) {
+            ++floorGroups;
+            int b = int(std::log2(double(grp.tree.size())));
+            ++bySize[b];
+        }
+    }
+    std::printf("photons %zu, on floor flux %.5f, grouped on floor %.5f (%.2f%%), dropped share "
+                "%.2f%%, floor groups %zu\n",
+                map.photons.size(), floorFlux, groupedFloor, 100 * groupedFloor / floorFlux,
+                100 * rep.droppedFluxShare, floorGroups);
+    std::printf(
+        "grouped photons outside their own group's accept test: %.0f (%.3f%% of floor flux)\n",
+        ownOutside, 100 * ownOutsideFlux / floorFlux);
+    for (auto& [b, v] : bySize)
+        std::printf("  groups of %d..%d photons: %d\n", 1 << b, (2 << b) - 1, v);
+    // Per group alone: its own estimate integrated over its own boundary (64 x 64 over its box),
+    // against its flux, by size.
+    std::map<int, std::array<double, 4>> ratio; // log2 size -> flux, integral, literal, groups
+    std::vector<GatheredPhoton> got;
+    for (uint32_t g = 0; g < gm.groups().size(); ++g) {
+        const PhotonGroup& grp = gm.groups()[g];
+        const auto& phs = grp.tree.photons();
+        if (phs.empty() || !onFloor(phs[0])) continue;
+        float x0 = 1e9f, x1 = -1e9f, z0 = 1e9f, z1 = -1e9f;
+        double f = 0;
+        for (const Photon& ph : phs) {
+            x0 = std::min(x0, ph.position.x), x1 = std::max(x1, ph.position.x);
+            z0 = std::min(z0, ph.position.z), z1 = std::max(z1, ph.position.z);
+            f += grey(ph.relativePower()) * map.powerScale;
+        }
+        const int R = 64;
+        double dx = (x1 - x0) / R, dz = (z1 - z0) / R, sum = 0, lit = 0;
+        uint32_t one[1] = {g};
+        for (int j = 0; j < R; ++j)
+            for (int i = 0; i < R; ++i) {
+                Vec3f p(x0 + float((i + 0.5) * dx), 0.0f, z0 + float((j + 0.5) * dz));
+                if (!grp.boundary.contains(p)) continue;
+                gm.gatherFrom(one, p, es.nearest, INFINITY, got);
+                RadianceEstimate e =
+                    estimateFromPhotons(got, es.nearest, INFINITY, gm.powerScale(), Vec3f(0, 1, 0),
+                                        es.kernel, [](const Vec3f&) { return Vec3f(kInvPi); });
+                if (e.radius2 <= 0) continue;
+                float cov = gm.coverageOf(one, p, Vec3f(0, 1, 0), e.radius2, es.kernel);
+                lit += grey(e.radiance) * kPi * dx * dz;
+                sum += grey(e.radiance) / cov * kPi * dx * dz;
+            }
+        int b = int(std::log2(double(phs.size())));
+        auto& r = ratio[b];
+        r[0] += f, r[1] += sum, r[2] += lit, r[3] += 1;
+    }
+    for (auto& [b, r] : ratio)
+        std::printf(
+            "  size %4d..%4d: %3.0f groups, flux %.4f, own integral %.2f%% (literal %.2f%%)\n",
+            1 << b, (2 << b) - 1, r[3], r[0], 100 * r[1] / r[0], 100 * r[2] / r[0]);
+    {
+        const double before = floorIntegral(gm, es, 200, /*unionCoverage=*/true);
+        const double a = floorIntegralVariant(gm, es, 200, false);
+        const double b = floorIntegralVariant(gm, es, 200, true);
+        std::printf("res 200, share of the grouped floor flux: one disk + the union's coverage "
+                    "(before) %.2f%%; one disk + each group's coverage %.2f%%; each group alone, "
+                    "summed %.2f%%\n",
+                    100 * before / groupedFloor, 100 * a / groupedFloor, 100 * b / groupedFloor);
+        // The same map with each large group normalised by its own share.
+        GroupedPhotonMap g2;
+        buildPerGroup(t, rep, g2);
+        std::printf("as rendered with perGroupCoverage: %.2f%%\n",
+                    100 * floorIntegral(g2, es, 200) / groupedFloor);
+        // Where the union hides a group's edge: floor points struck by more than one group.
+        size_t struckPts = 0, multi = 0;
+        std::vector<uint32_t> st;
+        for (int j2 = 0; j2 < 200; ++j2)
+            for (int i2 = 0; i2 < 200; ++i2) {
+                gm.struckGroupsLinear(Vec3f(-1 + (i2 + 0.5f) * 0.01f, 0, -1 + (j2 + 0.5f) * 0.01f),
+                                      Vec3f(0, 1, 0), st);
+                struckPts += !st.empty(), multi += st.size() > 1;
+            }
+        std::printf("floor points struck: %zu, by more than one group: %.1f%%\n", struckPts,
+                    100.0 * double(multi) / double(std::max<size_t>(1, struckPts)));
+    }
+    for (int res : {200, 400}) {
+        double ip = floorIntegral(pm, es, res), ig = floorIntegral(gm, es, res);
+        std::printf("res %d: integral pm %.5f (%.2f%% of floor flux), gpm %.5f (%.2f%%, %.2f%% of "
+                    "grouped)\n",
+                    res, ip, 100 * ip / floorFlux, ig, 100 * ig / floorFlux,
+                    100 * ig / groupedFloor);
+    }
+}
+
+// Issue 5: the grouped caustic integrated over the floor keeps the floor's grouped photon flux
+// (before the fix 79 %: a small group lying inside a larger one was normalised by the union's
+// coverage and shared the larger group's small disk), and matches pm's integral but for the
+// dropped share. pm's own integral checks the harness (an unbiased estimator up to edge blur).
+TEST(CausticFlux, GroupedFloorIntegralKeepsTheFlux) {
+    Traced t = traceGlassSphere();
+    ASSERT_TRUE(t.scene);
+    const PhotonMapData& map = t.pass.caustic;
+    const double floorFlux = floorFluxOf(map.photons, map.powerScale);
+    ASSERT_GT(floorFlux, 0);
+    PhotonKdTree tree(map.photons);
+    KdTreeLookup pm(&tree, map.powerScale);
+    GroupedPhotonMap gm;
+    GroupingReport rep =
+        buildGroupedMap(map, *t.scene, t.desc.render.grouping, RenderControl{}, gm);
+    const double groupedFloor = groupedFloorFlux(gm);
+    EstimateSettings es;
+    es.nearest = t.desc.render.photons.nearest;
+    const double ip = floorIntegral(pm, es, 200), ig = floorIntegral(gm, es, 200);
+    const double before = floorIntegral(gm, es, 200, true);
+    const double expected = ip * (1 - rep.droppedFluxShare);
+    std::printf("floor flux %.4f (grouped %.4f, dropped %.2f%%); integral pm %.4f, gpm %.4f "
+                "(%.2f%% of pm minus dropped; union coverage %.2f%%)\n",
+                floorFlux, groupedFloor, 100 * rep.droppedFluxShare, ip, ig, 100 * ig / expected,
+                100 * before / expected);
+    EXPECT_NEAR(ip / floorFlux, 1.0, 0.02);
+    EXPECT_LT(before / groupedFloor, 0.85); // what the harness measured before the fix (79 %)
+    EXPECT_GT(ig / groupedFloor, 0.90);
+    EXPECT_LT(ig / groupedFloor, 1.03);
+    EXPECT_GT(ig / expected, 0.90);
+    EXPECT_LT(ig / expected, 1.03);
+    // Each large group by its own share too (GroupMapSettings::perGroupCoverage).
+    GroupedPhotonMap g2;
+    buildPerGroup(t, rep, g2);
+    const double ig2 = floorIntegral(g2, es, 200);
+    std::printf("per-group coverage: gpm %.4f (%.2f%% of pm minus dropped)\n", ig2,
+                100 * ig2 / expected);
+    EXPECT_GT(ig2 / expected, 0.94);
+    EXPECT_LT(ig2 / expected, 1.03);
+}
+
+// The exact kernel share of a disk holding a whole boundary (from the boundary's moments) against
+// a brute-force integral over its outline, on the traced groups of the glass-sphere scene.
+TEST(CausticFlux, ExactShareOfAWholeBoundaryMatchesBruteForce) {
+    Traced t = traceGlassSphere();
+    ASSERT_TRUE(t.scene);
+    GroupedPhotonMap gm;
+    buildGroupedMap(t.pass.caustic, *t.scene, t.desc.render.grouping, RenderControl{}, gm);
+    size_t checked = 0;
+    for (uint32_t g = 0; g < gm.groups().size() && checked < 40; g += 7) {
+        const PhotonGroup& grp = gm.groups()[g];
+        if (grp.boundary.kind() != GroupBoundary::Kind::Polygon) continue;
+        const BoundaryPlane& pl = grp.boundary.plane();
+        const std::vector<Vec2f> loop = grp.boundary.outline();
+        // A point off C, and a disk just holding the outline.
+        const Vec2f q{0.3f * grp.outlineReach, -0.2f * grp.outlineReach};
+        const Vec3f p = pl.origin + pl.u * q.x + pl.v * q.y;
+        float reach = 0;
+        for (const Vec2f& v : loop) reach = std::max(reach, std::sqrt(dot(v - q, v - q)));
+        const float r2 = 1.1f * reach * reach;
+        for (KernelKind k : {KernelKind::Box, KernelKind::Epanechnikov, KernelKind::Silverman}) {
+            const float exact = gm.groupCoverage(g, p, grp.normal, r2, k, -1, true);
+            const int R = 300;
+            const double h = 2.0 * reach / R;
+            double brute = 0;
+            for (int j = 0; j < R; ++j)
+                for (int i = 0; i < R; ++i) {
+                    Vec2f y{float(q.x - reach + (i + 0.5) * h), float(q.y - reach + (j + 0.5) * h)};
+                    if (pointInPolygonWinding(loop, y))
+                        brute += kernelWeight(k, dot(y - q, y - q), r2) * h * h;
+                }
+            ASSERT_NEAR(exact, brute, 0.01 * brute + 1e-4) << "group " << g << " kernel " << int(k);
+        }
+        ++checked;
+    }
+    EXPECT_GT(checked, 10u);
+}
