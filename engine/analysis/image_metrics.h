@@ -3,6 +3,7 @@
 
 #include "engine/image.h"
 
+#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -50,6 +51,44 @@ std::optional<double> edgeWidth1090(const std::vector<double>& profile, double s
 // bright region gives a rising step. Lines with no usable step are skipped. Nothing if none.
 std::optional<double> radialEdgeWidth(const Image& image, Vec2f centre, float radius,
                                       int rays = 64);
+
+// Edge-normal 10-90% width: the sharpness of every edge in a region, with no centre assumed (a
+// caustic of many scattered beams has no single rim around a centroid). Definition:
+//  1. Luminance L; its Sobel gradient g (per pixel) at interior pixels.
+//  2. Edge pixels: region pixels where |g| is a local maximum along g's direction (non-maximum
+//     suppression against the two bilinear neighbours 1 px either way) and |g| is in the region's
+//     top `topFraction` or at least half the region's greatest |g|. They are taken strongest
+//     first, skipping any within `minSeparation` px of one already taken (neighbours along one
+//     edge measure nearly the same profile).
+//  3. At each, L is sampled bilinearly every `step` px along ±g/|g|, up the gradient until the
+//     profile stops rising (drops below its running maximum by more than `riseTolerance` of the
+//     rise so far, or by 3 noise σ, σ the robust RMS of L minus its 3x3 mean in the region), and
+//     down until it stops falling likewise, or `maxLength` px either way. hi is the mean of the
+//     span's samples within 3 noise σ of its maximum, lo likewise of its minimum (the extremes
+//     themselves when noise-free; a noisy plateau's maximum is a noise peak).
+//  4. The edge counts if hi - lo >= `minContrast` × the region's 99th percentile of L; its width
+//     is the distance between the crossings of lo + 0.1 (hi - lo) and lo + 0.9 (hi - lo) nearest
+//     the edge pixel (a Gaussian-blurred step of σ s gives 2.563 s).
+// Bilinear reconstruction of point-sampled edges reads them about 0.1-0.2 px wide (+6% at s = 1,
+// +2% at s = 2 in the tests).
+// The result is the median width over the edges used, their number, and the median's standard
+// error by a bootstrap of `bootstrap` resamples with a fixed seed. The widths of edge pixels on
+// one beam are not independent, so the error is a lower bound when a few long edges dominate.
+struct EdgeNormalOptions {
+    double topFraction = 0.05;
+    double minContrast = 0.1;
+    float step = 0.25f, maxLength = 16.0f, minSeparation = 2.0f;
+    double riseTolerance = 0.05;
+    int bootstrap = 400;
+    uint64_t seed = 12345;
+};
+struct EdgeNormalWidth {
+    double median = 0, stdError = 0; // pixels
+    size_t edges = 0;                // edge pixels measured
+};
+// Nothing when fewer than 3 edges are usable. `region` null means the whole image.
+std::optional<EdgeNormalWidth> edgeNormalWidth(const Image& image, const Mask* region = nullptr,
+                                               const EdgeNormalOptions& options = {});
 
 // Luminance-weighted centroid (pixel coordinates) of the masked pixels.
 std::optional<Vec2f> centroid(const Image& image, const Mask* mask = nullptr);

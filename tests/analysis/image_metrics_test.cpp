@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <random>
 
 using namespace gpm;
 
@@ -99,4 +101,150 @@ TEST(ImageMetrics, DifferenceMaskFindsTheAddedLight) {
     EXPECT_EQ(m.count(), 1u);
     EXPECT_TRUE(m.inside[5 * 8 + 2]);
     EXPECT_EQ(thresholdMask(with, 0.5).count(), 1u);
+}
+
+// Edge-normal width against images whose 10-90 width is known: a step blurred by a Gaussian of σ
+// s has erf edges whose 10-90 width is 2·1.28155·s = 2.563 s.
+namespace {
+constexpr double kWidthPerSigma = 2 * 1.2815516;
+
+double blurredStep(double signedDistance, double sigma) {
+    return 0.5 * (1 + std::erf(signedDistance / (sigma * std::sqrt(2.0))));
+}
+
+// A straight edge through the image centre at `degrees` (the gradient's direction), bright side
+// at value 1, dark at 0.
+Image stepImage(int size, double degrees, double sigma) {
+    Image im(size, size);
+    double a = degrees * M_PI / 180, nx = std::cos(a), ny = std::sin(a);
+    for (int y = 0; y < size; ++y)
+        for (int x = 0; x < size; ++x) {
+            double d = (x + 0.5 - size / 2.0) * nx + (y + 0.5 - size / 2.0) * ny;
+            im.at(x, y) = Vec3f(float(blurredStep(d, sigma)));
+        }
+    return im;
+}
+
+struct Disk {
+    double x, y, r;
+};
+// Bright disks with blurred rims (erf across the rim; close to a blurred disk for r >> σ).
+Image disksImage(int w, int h, const std::vector<Disk>& disks, double sigma) {
+    Image im(w, h);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            double v = 0;
+            for (const Disk& d : disks)
+                v = std::max(v, blurredStep(d.r - std::hypot(x + 0.5 - d.x, y + 0.5 - d.y), sigma));
+            im.at(x, y) = Vec3f(float(v));
+        }
+    return im;
+}
+
+// `n` non-overlapping disks of radius r at seeded positions in a w x h image.
+std::vector<Disk> scatteredDisks(int n, int w, int h, double r, uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> ux(2 * r, w - 2 * r), uy(2 * r, h - 2 * r);
+    std::vector<Disk> out;
+    for (int tries = 0; int(out.size()) < n && tries < 100000; ++tries) {
+        Disk d{ux(rng), uy(rng), r};
+        bool clear = true;
+        for (const Disk& o : out) clear = clear && std::hypot(d.x - o.x, d.y - o.y) > 3 * r;
+        if (clear) out.push_back(d);
+    }
+    return out;
+}
+} // namespace
+
+TEST(EdgeNormalWidth, BlurredStepAtSeveralAnglesGivesTheAnalyticWidth) {
+    for (double sigma : {1.0, 2.0, 3.0})
+        for (double deg : {0.0, 30.0, 45.0, 120.0}) {
+            auto w = edgeNormalWidth(stepImage(128, deg, sigma));
+            ASSERT_TRUE(w.has_value()) << "σ " << sigma << " at " << deg << "°";
+            double expect = kWidthPerSigma * sigma;
+            EXPECT_NEAR(w->median, expect, 0.1 * expect) << "σ " << sigma << " at " << deg << "°";
+            // One straight edge across 128 px, edge pixels kept 2 px apart.
+            EXPECT_GT(w->edges, 30u);
+            EXPECT_LT(w->stdError, 0.05 * expect);
+            std::printf("step σ %.0f at %3.0f°: %.3f ± %.3f px over %zu edges (analytic %.3f)\n",
+                        sigma, deg, w->median, w->stdError, w->edges, expect);
+        }
+}
+
+TEST(EdgeNormalWidth, BlurredDiskGivesTheAnalyticWidth) {
+    double sigma = 2.0, expect = kWidthPerSigma * sigma;
+    auto w = edgeNormalWidth(disksImage(96, 96, {{48, 48, 24}}, sigma));
+    ASSERT_TRUE(w.has_value());
+    EXPECT_NEAR(w->median, expect, 0.1 * expect);
+    EXPECT_GT(w->edges, 30u);
+    std::printf("disk σ 2: %.3f ± %.3f px over %zu edges (analytic %.3f)\n", w->median, w->stdError,
+                w->edges, expect);
+}
+
+TEST(EdgeNormalWidth, ScatteredDisksGiveTheWidthWhereverTheCentroidIs) {
+    // The brilliant-like case: many small beams, no one rim around the centroid.
+    const int W = 320, H = 240;
+    double sigma = 1.2, expect = kWidthPerSigma * sigma;
+    std::optional<EdgeNormalWidth> few, many;
+    for (int n : {6, 40}) {
+        Image im = disksImage(W, H, scatteredDisks(n, W, H, 7, 7), sigma);
+        Mask region = thresholdMask(im, 0.02);
+        auto w = edgeNormalWidth(im, &region);
+        ASSERT_TRUE(w.has_value()) << n << " disks";
+        EXPECT_NEAR(w->median, expect, 0.1 * expect) << n << " disks";
+        // The same disks measured over only the image's left half: the region's centroid moves
+        // by tens of pixels, the width does not.
+        Mask left = region;
+        for (int y = 0; y < H; ++y)
+            for (int x = W / 2; x < W; ++x) left.inside[size_t(y) * W + x] = 0;
+        auto c0 = centroid(im, &region), c1 = centroid(im, &left);
+        ASSERT_TRUE(c0 && c1);
+        auto wl = edgeNormalWidth(im, &left);
+        ASSERT_TRUE(wl.has_value());
+        EXPECT_NEAR(wl->median, w->median, 0.05 * expect) << n << " disks";
+        EXPECT_LT(wl->edges, w->edges);
+        std::printf("%d disks σ 1.2: %.3f ± %.3f px over %zu edges; left half (centroid moved "
+                    "%.0f px): %.3f ± %.3f px over %zu (analytic %.3f)\n",
+                    n, w->median, w->stdError, w->edges, std::hypot(c1->x - c0->x, c1->y - c0->y),
+                    wl->median, wl->stdError, wl->edges, expect);
+        (n == 6 ? few : many) = w;
+    }
+    EXPECT_GT(many->edges, 4 * few->edges);
+    EXPECT_LT(many->stdError, few->stdError);
+}
+
+TEST(EdgeNormalWidth, NoisyStepStaysNearTheAnalyticWidth) {
+    // A unit step blurred by σ 2 at 30°, plus white noise of σ 0.03 (fixed seed).
+    Image im = stepImage(128, 30, 2.0);
+    std::mt19937 rng(2026);
+    std::normal_distribution<float> n(0.0f, 0.03f);
+    for (auto& p : im.pixels) p = Vec3f(p.x + n(rng));
+    auto w = edgeNormalWidth(im);
+    ASSERT_TRUE(w.has_value());
+    double expect = kWidthPerSigma * 2.0;
+    EXPECT_NEAR(w->median, expect, 0.1 * expect);
+    EXPECT_GT(w->edges, 30u);
+    std::printf("noisy step σ 2 at 30°, noise 0.03: %.3f ± %.3f px over %zu edges (analytic "
+                "%.3f)\n",
+                w->median, w->stdError, w->edges, expect);
+}
+
+TEST(EdgeNormalWidth, SharperEdgesAreMeasurablyNarrower) {
+    const int W = 320, H = 240;
+    auto disks = scatteredDisks(30, W, H, 7, 11);
+    auto sharp = edgeNormalWidth(disksImage(W, H, disks, 1.0));
+    auto soft = edgeNormalWidth(disksImage(W, H, disks, 1.6));
+    ASSERT_TRUE(sharp && soft);
+    EXPECT_LT(sharp->median + 2 * std::hypot(sharp->stdError, soft->stdError), soft->median);
+}
+
+TEST(EdgeNormalWidth, FlatOrNoiseOnlyImageHasNoEdge) {
+    EXPECT_FALSE(edgeNormalWidth(constant(64, 64, 0.4f)).has_value());
+    // Pure noise: every step is below the contrast floor (10% of the 99th percentile) or none.
+    Image im = constant(64, 64, 1.0f);
+    std::mt19937 rng(5);
+    std::normal_distribution<float> n(0.0f, 0.01f);
+    for (auto& p : im.pixels) p = Vec3f(p.x + n(rng));
+    auto w = edgeNormalWidth(im);
+    EXPECT_FALSE(w.has_value()) << (w ? w->edges : 0) << " edges";
 }
