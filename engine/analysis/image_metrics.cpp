@@ -311,13 +311,29 @@ std::optional<EdgeNormalWidth> edgeNormalWidth(const Image& image, const Mask* r
             if (p[k] <= lo + 3 * noise) loSum += p[k], ++loN;
         }
         hi = hiSum / hiN, lo = loSum / loN;
-        if (hi - lo < contrastFloor || hi - lo <= 0) continue;
+        if (hi - lo < std::max(contrastFloor, o.minNoiseContrast * noise) || hi - lo <= 0) continue;
         auto cross = [&](double level) {
             return level >= p[ci] ? crossingFrom(p, ci, top, +1, level)
                                   : crossingFrom(p, ci, bottom, -1, level);
         };
         auto a = cross(lo + 0.1 * (hi - lo)), b = cross(lo + 0.9 * (hi - lo));
         if (!a || !b) continue;
+        // A step, not a spike or a thin line: beyond each crossing, away from the edge, the
+        // profile keeps to its side (mean over minPlateau px above 75% / below 25%).
+        const int plateau = std::max(1, int(std::lround(o.minPlateau / o.step)));
+        auto meanOverRange = [&](double from, int dir) {
+            double sum = 0;
+            int n = 0;
+            for (int k = 1; k <= plateau; ++k) {
+                int j = int(dir > 0 ? std::ceil(from) : std::floor(from)) + dir * (k - 1);
+                if (j < 0 || j >= int(p.size())) break;
+                sum += p[j], ++n;
+            }
+            return n ? sum / n : NAN;
+        };
+        double above = meanOverRange(std::max(*a, *b), +1),
+               below = meanOverRange(std::min(*a, *b), -1);
+        if (!(above >= lo + 0.75 * (hi - lo)) || !(below <= lo + 0.25 * (hi - lo))) continue;
         widths.push_back(std::abs(*b - *a) * o.step);
         taken[size_t(gyc) * gw + gxc].push_back({cx, cy});
     }

@@ -66,9 +66,13 @@ std::optional<double> radialEdgeWidth(const Image& image, Vec2f centre, float ra
 //     down until it stops falling likewise, or `maxLength` px either way. hi is the mean of the
 //     span's samples within 3 noise σ of its maximum, lo likewise of its minimum (the extremes
 //     themselves when noise-free; a noisy plateau's maximum is a noise peak).
-//  4. The edge counts if hi - lo >= `minContrast` × the region's 99th percentile of L; its width
+//  4. The edge counts if hi - lo >= `minContrast` × the region's 99th percentile of L and
+//     >= `minNoiseContrast` noise σ (so photon-noise speckle is not read as edges); its width
 //     is the distance between the crossings of lo + 0.1 (hi - lo) and lo + 0.9 (hi - lo) nearest
-//     the edge pixel (a Gaussian-blurred step of σ s gives 2.563 s).
+//     the edge pixel (a Gaussian-blurred step of σ s gives 2.563 s). It must be a step, not a
+//     spike or a thin line: over the `minPlateau` px beyond the 90% crossing the profile's mean
+//     stays above lo + 0.75 (hi - lo), and beyond the 10% crossing below lo + 0.25 (hi - lo)
+//     (a single hot pixel of photon noise would otherwise read as a 1-2 px edge).
 // Bilinear reconstruction of point-sampled edges reads them about 0.1-0.2 px wide (+6% at s = 1,
 // +2% at s = 2 in the tests).
 // The result is the median width over the edges used, their number, and the median's standard
@@ -76,8 +80,8 @@ std::optional<double> radialEdgeWidth(const Image& image, Vec2f centre, float ra
 // one beam are not independent, so the error is a lower bound when a few long edges dominate.
 struct EdgeNormalOptions {
     double topFraction = 0.05;
-    double minContrast = 0.1;
-    float step = 0.25f, maxLength = 16.0f, minSeparation = 2.0f;
+    double minContrast = 0.1, minNoiseContrast = 6.0;
+    float step = 0.25f, maxLength = 16.0f, minSeparation = 2.0f, minPlateau = 1.5f;
     double riseTolerance = 0.05;
     int bootstrap = 400;
     uint64_t seed = 12345;

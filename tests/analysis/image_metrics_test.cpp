@@ -248,3 +248,26 @@ TEST(EdgeNormalWidth, FlatOrNoiseOnlyImageHasNoEdge) {
     auto w = edgeNormalWidth(im);
     EXPECT_FALSE(w.has_value()) << (w ? w->edges : 0) << " edges";
 }
+
+TEST(EdgeNormalWidth, HotPixelsAreNotEdges) {
+    // Photon noise's hot pixels are spikes, not steps: alone they give no edge, and beside a
+    // blurred step they leave its width.
+    std::mt19937 rng(9);
+    std::uniform_int_distribution<int> at(4, 123);
+    Image spots = constant(128, 128, 0.05f);
+    for (int k = 0; k < 60; ++k) spots.at(at(rng), at(rng)) = Vec3f(1.0f);
+    auto none = edgeNormalWidth(spots);
+    EXPECT_FALSE(none.has_value()) << (none ? none->edges : 0) << " edges";
+    Image im = stepImage(128, 30, 2.0);
+    for (int k = 0; k < 60; ++k) {
+        int x = at(rng), y = at(rng);
+        im.at(x, y) = Vec3f(im.at(x, y).x + 1.0f);
+    }
+    auto w = edgeNormalWidth(im);
+    ASSERT_TRUE(w.has_value());
+    double expect = kWidthPerSigma * 2.0;
+    EXPECT_NEAR(w->median, expect, 0.1 * expect);
+    std::printf("step σ 2 at 30° with 60 hot pixels: %.3f ± %.3f px over %zu edges (analytic "
+                "%.3f)\n",
+                w->median, w->stdError, w->edges, expect);
+}
