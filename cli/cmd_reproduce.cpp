@@ -36,7 +36,8 @@ struct ReproduceArgs {
     std::string outDir = "out/dissertation";
     std::string results; // default OUT/results.md
     std::string scenes = "scenes/dissertation";
-    std::string commit; // of the binary that rendered, named on the page
+    std::string commit;    // of the binary that rendered, named on the page
+    std::string generator; // of the binary writing the page, when it differs (stored renders)
     double scale = 1.0;
     uint32_t ptSpp = 64;
     std::optional<uint32_t> threads;
@@ -89,6 +90,43 @@ Mask rectMask(int w, int h, int x0, int y0, int x1, int y1) {
     Mask m{w, h, std::vector<uint8_t>(size_t(w) * h, 0)};
     for (int y = std::max(0, y0); y < std::min(h, y1); ++y)
         for (int x = std::max(0, x0); x < std::min(w, x1); ++x) m.inside[size_t(y) * w + x] = 1;
+    return m;
+}
+
+// Pixels covered by the scene's gems as the camera sees them (their triangles projected and
+// filled), grown by `grow` px: the brilliant's caustic layer also holds the stone's own facets,
+// whose sharp geometric edges are the same for every integrator and would swamp the floor's.
+Mask gemMask(const SceneDesc& s, int w, int h, int grow) {
+    Mask m{w, h, std::vector<uint8_t>(size_t(w) * h, 0)};
+    for (const ObjectDesc& o : s.objects) {
+        if (o.type != ObjectType::Gem || !o.mesh) continue;
+        for (const auto& t : o.mesh->triangles) {
+            Vec2f p[3];
+            for (int k = 0; k < 3; ++k) p[k] = project(s.camera, w, h, o.mesh->positions[t[k]]);
+            float area =
+                (p[1].x - p[0].x) * (p[2].y - p[0].y) - (p[2].x - p[0].x) * (p[1].y - p[0].y);
+            if (area == 0) continue;
+            int x0 = std::max(0, int(std::floor(std::min({p[0].x, p[1].x, p[2].x}))) - grow);
+            int x1 = std::min(w - 1, int(std::ceil(std::max({p[0].x, p[1].x, p[2].x}))) + grow);
+            int y0 = std::max(0, int(std::floor(std::min({p[0].y, p[1].y, p[2].y}))) - grow);
+            int y1 = std::min(h - 1, int(std::ceil(std::max({p[0].y, p[1].y, p[2].y}))) + grow);
+            for (int y = y0; y <= y1; ++y)
+                for (int x = x0; x <= x1; ++x) {
+                    // Inside the triangle grown by `grow`: each edge function, over the edge's
+                    // length, is a signed distance.
+                    Vec2f q{x + 0.5f, y + 0.5f};
+                    bool in = true;
+                    for (int k = 0; k < 3 && in; ++k) {
+                        Vec2f a = p[k], b = p[(k + 1) % 3];
+                        float e = ((b.x - a.x) * (q.y - a.y) - (q.x - a.x) * (b.y - a.y)) *
+                                  (area > 0 ? 1.0f : -1.0f);
+                        float len = std::hypot(b.x - a.x, b.y - a.y);
+                        in = len == 0 || e / len >= -float(grow);
+                    }
+                    if (in) m.inside[size_t(y) * w + x] = 1;
+                }
+        }
+    }
     return m;
 }
 
@@ -224,6 +262,24 @@ std::string edgeText(const EdgeStat& e) {
         lo <= hi ? fmtNumber(lo, 3) + "-" + fmtNumber(hi, 3) + " px" : std::string("-");
     if (missing && lo <= hi) moved += ", " + std::to_string(missing) + " without";
     return one(e.raw) + " (3x3 mean: " + one(e.box) + "; moved centroid: " + moved + ")";
+}
+
+// The caustic layer's edge-normal width over a region (edgeNormalWidth): every edge measured
+// across itself, so it needs no centre and holds for scattered beams as for one focus.
+std::optional<EdgeNormalWidth> causticEdgeNormal(const Image& im, const Mask& region) {
+    Image c = aovImage(im, "caustic");
+    if (c.pixels.empty()) return std::nullopt;
+    return edgeNormalWidth(c, &region);
+}
+std::string edgeNormalText(const std::optional<EdgeNormalWidth>& e) {
+    return e ? fmtNumber(e->median, 3) + " ± " + fmtNumber(e->stdError, 2) + " px (" +
+                   std::to_string(e->edges) + " edges)"
+             : std::string("-");
+}
+// -1 (a narrower), 0 (within two combined standard errors), 1 (a wider).
+int compareEdgeNormal(const EdgeNormalWidth& a, const EdgeNormalWidth& b) {
+    double margin = 2 * std::hypot(a.stdError, b.stdError);
+    return a.median + margin < b.median ? -1 : a.median > b.median + margin ? 1 : 0;
 }
 
 struct LodPoint {
@@ -396,7 +452,10 @@ int runReproduce(const ReproduceArgs& a) {
        << "Written by `gpm reproduce -o " << a.outDir << " --scale " << a.scale << "` on " << date
        << ", machine: " << machine()
        << ", commit: " << (a.commit.empty() ? std::string("not given (--commit)") : a.commit)
-       << ".";
+       << (a.generator.empty() || a.generator == a.commit
+               ? std::string(".")
+               : " (renders); page written from those stored renders by commit " + a.generator +
+                     ".");
     double renderSeconds = 0;
     for (Run& r : runs)
         if (r.result.ok) renderSeconds += r.result.stats.number("phases", "total_s");
@@ -428,8 +487,8 @@ int runReproduce(const ReproduceArgs& a) {
 
     // Figs 5.1-5.4.
     md << "## Figs. 5.1-5.4: the glass sphere (32,512 faces)\n\n| fig. | run | image | reduced "
-          "vertices % | valid photons % | caustic energy vs PM | caustic edge px "
-          "|\n|---|---|---|---|---|---|---|\n";
+          "vertices % | valid photons % | caustic energy vs PM | caustic edge px (radial) | "
+          "caustic edge px (edge-normal) |\n|---|---|---|---|---|---|---|---|\n";
     std::optional<Mask> region;
     double pmCaustic = NAN;
     if (ok("sphere_pm")) {
@@ -438,6 +497,7 @@ int runReproduce(const ReproduceArgs& a) {
             pmCaustic = meanLuminance(aovImage(by["sphere_pm"]->result.image, "caustic"), &*region);
     }
     std::map<std::string, EdgeStat> edge;
+    std::map<std::string, EdgeNormalWidth> normalEdge;
     std::map<std::string, double> energy, reduced;
     const char* sphereGpm[] = {"sphere_gpm_unmerged", "sphere_gpm_15", "sphere_gpm_30",
                                "sphere_gpm"};
@@ -448,11 +508,13 @@ int runReproduce(const ReproduceArgs& a) {
         double e = region ? meanLuminance(aovImage(im, "caustic"), &*region) / pmCaustic : NAN;
         auto w = region ? causticEdgeWidth(im, *region) : std::nullopt;
         if (w) edge[id] = *w;
+        auto nw = region ? causticEdgeNormal(im, *region) : std::nullopt;
+        if (nw) normalEdge[id] = *nw;
         energy[id] = e;
         reduced[id] = gnum(id, "caustic_reduced_vertex_share");
         md << "| " << by[id]->figure << " | " << by[id]->caption << " | " << image(id) << " | "
            << f3(reduced[id]) << " | " << f3(gnum(id, "caustic_valid_photon_share")) << " | "
-           << f3(e) << " | " << (w ? edgeText(*w) : "-") << " |\n";
+           << f3(e) << " | " << (w ? edgeText(*w) : "-") << " | " << edgeNormalText(nw) << " |\n";
     }
     md << "\nCaustic region: the focus under the sphere, i.e. the largest connected part of the "
           "pixels where PM's caustic layer exceeds 5% of its 99.9th percentile"
@@ -462,7 +524,14 @@ int runReproduce(const ReproduceArgs& a) {
           "centroid, ± the standard error of that median from the lines' spread; measured also on "
           "the layer's 3x3 box mean and from the centroid moved 2 px along x and y (the range "
           "shown). Two widths differ when they are more than two combined standard errors apart "
-          "in all six measurements.\n\n";
+          "in all six measurements. Edge-normal: the median 10-90% width of the caustic layer "
+          "measured across each of its edges within the region, along the local gradient (edge "
+          "pixels: Sobel gradient maxima in its top 5% or above half the strongest, 2 px apart, "
+          "steps of at least 10% of the region's 99th percentile that keep to their side for "
+          "1.5 px beyond each crossing, so hot pixels do not count; `edgeNormalWidth` in "
+          "engine/analysis/image_metrics.h), ± a bootstrap standard error of that median (a "
+          "lower bound: edge pixels on one beam are not independent); it needs no centre. Two "
+          "differ when more than two combined standard errors apart.\n\n";
     if (energy.count("sphere_gpm_unmerged")) {
         double u = energy["sphere_gpm_unmerged"];
         md << "- **Finding (5.1: no caustic before merging).** Unmerged GPM keeps " << f3(100 * u)
@@ -536,6 +605,16 @@ int runReproduce(const ReproduceArgs& a) {
                                   " compares differently with PM in the raw, 3x3-mean and "
                                   "moved-centroid measurements."
                             : std::string("not measurable (too few radial lines with a step)."));
+        }
+        if (normalEdge.count("sphere_pm") && normalEdge.count(g)) {
+            int c = compareEdgeNormal(normalEdge[g], normalEdge["sphere_pm"]);
+            md << " Edge-normal width PM " << edgeNormalText(normalEdge["sphere_pm"]);
+            for (const char* id : {"sphere_gpm_30", "sphere_gpm"})
+                if (normalEdge.count(id)) md << ", " << id << " " << edgeNormalText(normalEdge[id]);
+            md << ": " << g
+               << (c < 0    ? " is narrower beyond two standard errors."
+                   : c == 1 ? " is wider beyond two standard errors."
+                            : " is as wide as PM, within two standard errors.");
         }
         md << "\n";
     }
@@ -614,24 +693,55 @@ int runReproduce(const ReproduceArgs& a) {
     if (ok("brilliant_pm") && ok("brilliant_gpm")) {
         auto reg = causticRegion(by["brilliant_pm"]->result.image, false);
         if (reg) {
-            auto ep = causticEdgeWidth(by["brilliant_pm"]->result.image, *reg);
-            auto eg = causticEdgeWidth(by["brilliant_gpm"]->result.image, *reg);
-            int c = ep && eg ? compareEdges(*eg, *ep) : 0;
+            // Edge-normal widths: the caustic is many scattered beams, so a width along radial
+            // lines from one centroid depends on where the centroid lies (3.9 -> 87 px for a
+            // 4 px move at full scale); across each edge it does not. Measured on the floor only
+            // (the region without the stone, grown 3 px), raw and on the 3x3 box mean.
+            const Image& pmIm = by["brilliant_pm"]->result.image;
+            const Image& gpmIm = by["brilliant_gpm"]->result.image;
+            Mask stone = gemMask(by["brilliant_pm"]->desc, pmIm.width, pmIm.height, 3);
+            Mask floorReg = *reg;
+            for (size_t i = 0; i < floorReg.inside.size(); ++i)
+                if (stone.inside[i]) floorReg.inside[i] = 0;
+            auto boxed = [](const Image& im) {
+                Image c = aovImage(im, "caustic");
+                Image out = im;
+                out.aovs["caustic"] = boxFiltered(c).pixels;
+                return out;
+            };
+            auto np = causticEdgeNormal(pmIm, floorReg), ng = causticEdgeNormal(gpmIm, floorReg);
+            auto npBox = causticEdgeNormal(boxed(pmIm), floorReg),
+                 ngBox = causticEdgeNormal(boxed(gpmIm), floorReg);
+            auto withStone = causticEdgeNormal(pmIm, *reg),
+                 withStoneG = causticEdgeNormal(gpmIm, *reg);
             md << "Caustic region: pixels where PM's caustic layer exceeds 5% of its 99.9th "
                   "percentile ("
-               << reg->count() << " px); edge widths as for the sphere.\n\n"
-               << "- **Finding (PM blurry, GPM sharp).** Caustic edge width PM "
-               << (ep ? edgeText(*ep) : "-") << ", GPM " << (eg ? edgeText(*eg) : "-") << ": "
-               << (!(ep && eg) || c == 3
-                       ? "not measurable: fewer than 4 of the 64 radial lines cross a usable step "
-                         "in the raw or a moved-centroid measurement (the caustic is scattered "
-                         "dots, not one edge around a centroid)."
-                   : c < 0  ? "agrees: GPM's is narrower."
-                   : c == 1 ? "differs: GPM's is wider."
-                   : c == 0 ? "differs: as wide as PM's, within two standard errors."
-                            : "not decided: the raw, 3x3-mean and moved-centroid measurements "
-                              "compare differently.")
-               << "\n";
+               << reg->count() << " px); for the edge, the floor part of it (" << floorReg.count()
+               << " px): the caustic layer also holds the stone's own facets, whose sharp "
+                  "geometric edges are the same for both methods, so the stone's projected "
+                  "triangles, grown 3 px, are left out. Edge: the edge-normal width as for the "
+                  "sphere, in both renders (the same 1M caustic photons each), and on the layers' "
+                  "3x3 box mean; GPM's is narrower when it is so beyond two combined standard "
+                  "errors in both. The radial width is not used: it needs one focus around a "
+                  "centroid, and this caustic has none.\n\n"
+               << "- **Finding (PM blurry, GPM sharp).** Caustic edge width on the floor "
+                  "(edge-normal) PM "
+               << edgeNormalText(np) << ", GPM " << edgeNormalText(ng) << "; on the 3x3 mean PM "
+               << edgeNormalText(npBox) << ", GPM " << edgeNormalText(ngBox)
+               << " (with the stone's facets in: PM " << edgeNormalText(withStone) << ", GPM "
+               << edgeNormalText(withStoneG) << "): ";
+            if (!np || !ng || !npBox || !ngBox)
+                md << "not measurable: fewer than 3 usable edges.";
+            else {
+                int c = compareEdgeNormal(*ng, *np), cb = compareEdgeNormal(*ngBox, *npBox);
+                md << (c != cb  ? "not decided: the raw and 3x3-mean widths compare differently"
+                       : c < 0  ? "agrees: GPM's is narrower, beyond two standard errors"
+                       : c == 1 ? "differs: GPM's is wider, beyond two standard errors"
+                                : "differs: GPM's is as wide as PM's, within two standard errors")
+                   << " (GPM/PM " << f3(ng->median / np->median) << ", 3x3 mean "
+                   << f3(ngBox->median / npBox->median) << ").";
+            }
+            md << "\n";
             if (ok("brilliant_pt")) {
                 double np = boxResidualNoise(by["brilliant_pt"]->result.image, &*reg);
                 double ng = boxResidualNoise(by["brilliant_gpm"]->result.image, &*reg);
@@ -783,6 +893,9 @@ void addReproduceCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--pt-spp", args->ptSpp, "spp of the path-traced renders (default 64)");
     cmd->add_option("--commit", args->commit,
                     "commit of the gpm binary that renders, named on the results page");
+    cmd->add_option("--generator", args->generator,
+                    "commit of the binary writing the page, when it rewrites stored renders made "
+                    "by --commit");
     cmd->add_option("--threads", args->threads, "worker threads (0 = all cores)");
     cmd->add_option("--only", args->only, "render only these run ids (comma-separated)")
         ->delimiter(',');
