@@ -8,6 +8,7 @@
 // the scene is unchanged).
 #include "cli/commands.h"
 #include "engine/analysis/batch.h"
+#include "engine/analysis/caustic_region.h"
 #include "engine/analysis/curves.h"
 #include "engine/analysis/image_metrics.h"
 #include "engine/analysis/plot.h"
@@ -43,6 +44,7 @@ struct StudyArgs {
     double scale = 1.0;
     std::optional<uint32_t> threads;
     std::vector<std::string> allowPaths;
+    bool causticFocus = false; // caustic region: only its largest connected part (one focus)
 };
 
 struct Row {
@@ -178,23 +180,13 @@ int runStudy(const StudyArgs& a) {
             images[m].push_back(std::move(br.image));
         }
 
-    // Caustic region: where the best photon-map render's caustic layer is bright (5% of its 99th
-    // percentile); without pm/gpm in the study there is none.
+    // Caustic region: as `gpm reproduce` takes it (causticRegion) from the largest budget's
+    // photon-map render; without pm/gpm in the study there is none.
     std::optional<Mask> causticMask;
     for (const char* m : {"pm", "gpm"}) {
         auto it = images.find(m);
         if (it == images.end() || causticMask) continue;
-        const Image& best = it->second.back();
-        auto layer = best.aovs.find("caustic");
-        if (layer == best.aovs.end()) continue;
-        Image c(best.width, best.height);
-        c.pixels = layer->second;
-        std::vector<float> lum;
-        for (auto& p : c.pixels) lum.push_back(luminance(p));
-        std::vector<float> sorted = lum;
-        std::sort(sorted.begin(), sorted.end());
-        double p99 = sorted[size_t(0.99 * double(sorted.size() - 1))];
-        if (p99 > 0) causticMask = thresholdMask(c, 0.05 * p99);
+        causticMask = causticRegion(it->second.back(), a.causticFocus);
     }
     std::optional<double> refEdge;
     if (causticMask && causticMask->count() > 0) {
@@ -255,7 +247,9 @@ int runStudy(const StudyArgs& a) {
        << (a.photonSpp ? std::to_string(a.photonSpp) + "·b" : std::to_string(base.render.spp))
        << " spp.";
     if (causticMask)
-        md << " Caustic region: " << causticMask->count() << " px"
+        md << " Caustic region: " << causticMask->count()
+           << " px where the caustic layer exceeds 5% "
+           << "of its 99.9th percentile" << (a.causticFocus ? ", largest connected part" : "")
            << (refEdge ? ", reference edge width " + fmtNumber(*refEdge, 3) + " px" : "") << ".";
     md << "\n\n" << t.toMarkdown() << "\n";
     // Per metric: the time each method needs to reach errors at the 90/50/10% quantiles of all
@@ -286,6 +280,9 @@ int runStudy(const StudyArgs& a) {
             }
             md << ' ' << first << " |\n";
         }
+        md << "\nEach method's curve is its lower envelope (points sorted by time, the best error "
+              "reached so far); a target counts as reached within "
+           << fmtNumber(100 * kReachTolerance) << "% of it.\n";
         md << "\nCrossovers of the " << label << " curves (log-log interpolation):\n\n";
         bool any = false;
         for (size_t i = 0; i < a.methods.size(); ++i)
@@ -296,6 +293,17 @@ int runStudy(const StudyArgs& a) {
                        << fmtNumber(c.time, 3) << " s\n";
                     any = true;
                 }
+        // Without a crossing, say who leads over the whole overlap rather than nothing.
+        for (size_t i = 0; i < a.methods.size(); ++i)
+            for (size_t j = i + 1; j < a.methods.size(); ++j) {
+                const ErrorCurve &ci = cv[a.methods[i]], &cj = cv[a.methods[j]];
+                if (!crossovers(ci, cj).empty()) continue;
+                if (auto iBetter = betterThroughout(ci, cj)) {
+                    md << "- " << (*iBetter ? a.methods[i] : a.methods[j]) << " better than "
+                       << (*iBetter ? a.methods[j] : a.methods[i]) << " over the whole overlap\n";
+                    any = true;
+                }
+            }
         if (!any) md << "- none within the overlapping time ranges\n";
         md << "\n";
     };
@@ -335,6 +343,9 @@ void addStudyCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--scale", args->scale, "resolution × F, photon counts × F² (default 1)")
         ->check(CLI::Range(0.01, 4.0));
     cmd->add_option("--threads", args->threads, "worker threads (0 = all cores)");
+    cmd->add_flag("--caustic-focus", args->causticFocus,
+                  "caustic region: only its largest connected part (a single focus, e.g. the "
+                  "glass sphere), as gpm reproduce takes it");
     cmd->add_option("--allow-paths", args->allowPaths, "extra folder scene files may reference")
         ->allow_extra_args(false);
     cmd->callback([args, &exitCode] { exitCode = runStudy(*args); });

@@ -1,8 +1,9 @@
-// Log-log interpolation on measured error curves.
+// Log-log interpolation on the lower envelopes of measured error curves.
 #include "engine/analysis/curves.h"
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace gpm {
 
@@ -10,53 +11,71 @@ namespace {
 bool valid(double t, double e) {
     return t > 0 && e > 0 && std::isfinite(t) && std::isfinite(e);
 }
+
+double lerpLog(double x, double x0, double x1, double y0, double y1) {
+    double u = (std::log(x) - std::log(x0)) / (std::log(x1) - std::log(x0));
+    return std::exp(std::log(y0) + u * (std::log(y1) - std::log(y0)));
+}
+
+// log(a) − log(b) of the envelopes at each shared sample time of their overlap.
+std::vector<std::pair<double, double>> logDifferences(const ErrorCurve& a, const ErrorCurve& b) {
+    ErrorCurve ea = lowerEnvelope(a), eb = lowerEnvelope(b);
+    std::vector<double> ts = ea.time;
+    ts.insert(ts.end(), eb.time.begin(), eb.time.end());
+    std::sort(ts.begin(), ts.end());
+    ts.erase(std::unique(ts.begin(), ts.end()), ts.end());
+    std::vector<std::pair<double, double>> out;
+    for (double t : ts) {
+        auto va = errorAt(ea, t), vb = errorAt(eb, t);
+        if (va && vb) out.push_back({t, std::log(*va) - std::log(*vb)});
+    }
+    return out;
+}
 } // namespace
 
-std::optional<double> timeToReach(const ErrorCurve& c, double target) {
-    size_t n = std::min(c.time.size(), c.error.size());
-    for (size_t i = 0; i < n; ++i) {
-        if (!valid(c.time[i], c.error[i])) continue;
-        if (c.error[i] > target) continue;
-        if (i == 0 || !valid(c.time[i - 1], c.error[i - 1]) || c.error[i - 1] <= target)
-            return c.time[i];
-        // Interpolate log e linearly in log t between i-1 and i.
-        double l0 = std::log(c.error[i - 1]), l1 = std::log(c.error[i]), lt = std::log(target);
-        double u = (lt - l0) / (l1 - l0);
-        return std::exp(std::log(c.time[i - 1]) +
-                        u * (std::log(c.time[i]) - std::log(c.time[i - 1])));
+ErrorCurve lowerEnvelope(const ErrorCurve& c) {
+    std::vector<std::pair<double, double>> pts;
+    for (size_t i = 0; i < std::min(c.time.size(), c.error.size()); ++i)
+        if (valid(c.time[i], c.error[i])) pts.push_back({c.time[i], c.error[i]});
+    std::sort(pts.begin(), pts.end());
+    ErrorCurve out;
+    for (auto [t, e] : pts) {
+        if (!out.error.empty()) e = std::min(e, out.error.back());
+        if (!out.time.empty() && out.time.back() == t) {
+            out.error.back() = e;
+            continue;
+        }
+        out.time.push_back(t);
+        out.error.push_back(e);
+    }
+    return out;
+}
+
+std::optional<double> timeToReach(const ErrorCurve& curve, double target, double tolerance) {
+    ErrorCurve c = lowerEnvelope(curve);
+    const double goal = target * (1 + tolerance);
+    for (size_t i = 0; i < c.time.size(); ++i) {
+        if (c.error[i] > goal) continue;
+        if (i == 0) return c.time[0];
+        return lerpLog(goal, c.error[i - 1], c.error[i], c.time[i - 1], c.time[i]);
     }
     return std::nullopt;
 }
 
-std::optional<double> errorAt(const ErrorCurve& c, double t) {
-    size_t n = std::min(c.time.size(), c.error.size());
-    for (size_t i = 0; i + 1 < n; ++i) {
-        double t0 = c.time[i], t1 = c.time[i + 1];
-        if (!valid(t0, c.error[i]) || !valid(t1, c.error[i + 1])) continue;
-        double lo = std::min(t0, t1), hi = std::max(t0, t1);
-        if (t < lo || t > hi) continue;
-        if (hi == lo) return c.error[i];
-        double u = (std::log(t) - std::log(t0)) / (std::log(t1) - std::log(t0));
-        return std::exp(std::log(c.error[i]) +
-                        u * (std::log(c.error[i + 1]) - std::log(c.error[i])));
-    }
-    if (n == 1 && valid(c.time[0], c.error[0]) && t == c.time[0]) return c.error[0];
-    return std::nullopt;
+std::optional<double> errorAt(const ErrorCurve& curve, double t) {
+    ErrorCurve c = lowerEnvelope(curve);
+    if (c.time.empty() || t < c.time.front() || t > c.time.back()) return std::nullopt;
+    for (size_t i = 0; i + 1 < c.time.size(); ++i)
+        if (t <= c.time[i + 1])
+            return lerpLog(t, c.time[i], c.time[i + 1], c.error[i], c.error[i + 1]);
+    return c.error.back();
 }
 
 std::vector<Crossover> crossovers(const ErrorCurve& a, const ErrorCurve& b) {
-    std::vector<double> ts;
-    for (double t : a.time) ts.push_back(t);
-    for (double t : b.time) ts.push_back(t);
-    std::sort(ts.begin(), ts.end());
-    ts.erase(std::unique(ts.begin(), ts.end()), ts.end());
     std::vector<Crossover> out;
     std::optional<double> prevT, prevD;
-    for (double t : ts) {
-        auto ea = errorAt(a, t), eb = errorAt(b, t);
-        if (!ea || !eb) continue;
-        double d = std::log(*ea) - std::log(*eb);
-        if (prevD && ((*prevD > 0 && d <= 0) || (*prevD < 0 && d >= 0)) && d != *prevD) {
+    for (auto [t, d] : logDifferences(a, b)) {
+        if (prevD && ((*prevD > 0 && d <= 0) || (*prevD < 0 && d >= 0))) {
             // Linear in log t between the two sample times.
             double u = *prevD / (*prevD - d);
             double tc = std::exp(std::log(*prevT) + u * (std::log(t) - std::log(*prevT)));
@@ -68,6 +87,16 @@ std::vector<Crossover> crossovers(const ErrorCurve& a, const ErrorCurve& b) {
         }
     }
     return out;
+}
+
+std::optional<bool> betterThroughout(const ErrorCurve& a, const ErrorCurve& b) {
+    bool below = false, above = false;
+    for (auto [t, d] : logDifferences(a, b)) {
+        below = below || d < 0;
+        above = above || d > 0;
+    }
+    if (below == above) return std::nullopt;
+    return below;
 }
 
 } // namespace gpm

@@ -147,11 +147,11 @@ TEST(RunCheck, CompleteOnlyWithMatchingHashSizeAndReadableFiles) {
 TEST(Curves, TimeToReachInterpolatesInLogLog) {
     // error = 1/sqrt(t): reaches 0.25 at t = 16, between samples 4 and 64.
     ErrorCurve c{{1, 4, 64}, {1, 0.5, 0.125}};
-    auto t = timeToReach(c, 0.25);
+    auto t = timeToReach(c, 0.25, 0.0);
     ASSERT_TRUE(t.has_value());
     EXPECT_NEAR(*t, 16.0, 1e-9);
-    EXPECT_NEAR(*timeToReach(c, 2.0), 1.0, 1e-12);
-    EXPECT_FALSE(timeToReach(c, 0.1).has_value());
+    EXPECT_NEAR(*timeToReach(c, 2.0, 0.0), 1.0, 1e-12);
+    EXPECT_FALSE(timeToReach(c, 0.1, 0.0).has_value());
     EXPECT_NEAR(*errorAt(c, 16), 0.25, 1e-9);
     EXPECT_FALSE(errorAt(c, 100).has_value());
 }
