@@ -1,6 +1,7 @@
-// Throughput of one PostgreSQL store with one worker against two (run by hand, prints figures):
+// One PostgreSQL store drained by one worker and by two: every job must finish exactly once
+// (asserted); the throughput of each is printed, not asserted (timings belong in reports):
 //   GPM_TEST_PG_URL=$(scripts/pg_test_server.sh start) build/tests/jobs_tests
-//     --gtest_also_run_disabled_tests --gtest_filter='*StoreBench*'   (one command line)
+//     --gtest_filter='*StoreThroughput*'   (scripts/test.sh sets the URL; skipped without it)
 // Each "worker" is a JobQueue with its own connection and scratch folder, as a host would be.
 #include "jobs/job_queue.h"
 #include "tests/jobs/fake_backend.h"
@@ -8,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <thread>
@@ -28,11 +30,19 @@ std::string benchScene(int seed, bool big) {
            "sphere, material: glass, center: [0, 0.45, 0], radius: 0.45, subdivisions: 2}\n";
 }
 
-// Seconds to finish `jobs` jobs with `workers` queues of one render slot each.
-double run(RenderBackend backend, int workers, int jobs, bool fake, bool big) {
+struct Drained {
+    double seconds = -1;
+    int64_t succeeded = 0, other = 0; // jobs in any other state at the end
+    int maxAttempts = 0;
+    bool finished = false; // all succeeded before the deadline
+};
+
+// Drains `jobs` jobs with `workers` queues of one render slot each (at most 300 s).
+Drained run(RenderBackend backend, int workers, int jobs, bool fake, bool big) {
+    Drained d;
     gpm::test::StoreBacking backing;
     std::string why = backing.setUp("postgresql");
-    if (!why.empty()) return -1;
+    if (!why.empty()) return d;
     auto store = backing.open();
     for (int i = 0; i < jobs; ++i) {
         Job j;
@@ -50,14 +60,21 @@ double run(RenderBackend backend, int workers, int jobs, bool fake, bool big) {
         queues.push_back(std::make_unique<JobQueue>(*stores.back(), backend, opt));
         queues.back()->start();
     }
-    while (store->countByState()[JobState::Succeeded] < jobs)
+    auto deadline = t0 + std::chrono::seconds(300);
+    while (store->countByState()[JobState::Succeeded] < jobs &&
+           std::chrono::steady_clock::now() < deadline)
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    d.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     for (auto& q : queues) q->stop();
-    return s;
+    for (auto& [state, n] : store->countByState())
+        (state == JobState::Succeeded ? d.succeeded : d.other) += n;
+    for (const Job& j : store->list(std::nullopt, jobs + 10, 0).jobs)
+        d.maxAttempts = std::max(d.maxAttempts, j.attempts);
+    d.finished = d.succeeded == jobs;
+    return d;
 }
 
-TEST(StoreBench, DISABLED_OneWorkerAgainstTwo) {
+TEST(StoreThroughput, OneAndTwoWorkersFinishEveryJobExactlyOnce) {
     const char* env = std::getenv("GPM_TEST_PG_URL");
     if (!env || !*env) GTEST_SKIP() << "GPM_TEST_PG_URL is not set";
     struct Case {
@@ -72,11 +89,18 @@ TEST(StoreBench, DISABLED_OneWorkerAgainstTwo) {
             c.fake ? gpm::test::fakeBackend(std::make_shared<gpm::test::FakeCounters>())
                    : engineBackend();
         bool big = c.jobs == 20;
-        double one = run(backend, 1, c.jobs, c.fake, big);
-        double two = run(backend, 2, c.jobs, c.fake, big);
-        std::printf("%s, %d jobs: 1 worker %.2f s (%.1f jobs/s), 2 workers %.2f s (%.1f jobs/s), "
-                    "speed-up %.2fx\n",
-                    c.what, c.jobs, one, c.jobs / one, two, c.jobs / two, one / two);
+        if (std::getenv("GPM_SANITIZED")) c.jobs /= 4; // the same check, fewer renders
+        Drained one = run(backend, 1, c.jobs, c.fake, big);
+        Drained two = run(backend, 2, c.jobs, c.fake, big);
+        for (const Drained* d : {&one, &two}) {
+            EXPECT_TRUE(d->finished) << c.what << ": " << d->succeeded << " of " << c.jobs;
+            EXPECT_EQ(d->other, 0) << c.what << ": jobs left in another state";
+            EXPECT_EQ(d->maxAttempts, 1) << c.what << ": a job ran twice";
+        }
+        std::printf("[ metric ] %s, %d jobs: 1 worker %.2f s (%.1f jobs/s), 2 workers %.2f s "
+                    "(%.1f jobs/s), speed-up %.2fx\n",
+                    c.what, c.jobs, one.seconds, c.jobs / one.seconds, two.seconds,
+                    c.jobs / two.seconds, one.seconds / two.seconds);
     }
 }
 

@@ -92,7 +92,8 @@ TEST(TotalInternalReflection, PhotonsTrappedInAHighIorCubeEndFinite) {
                 st.number("photons", "caustic_stored"), st.number("photons", "caustic_segments"),
                 stopOf(st, "global_stop").c_str(), st.number("photons", "global_emitted"),
                 st.number("photons", "global_stored"), st.number("photons", "global_segments"));
-    EXPECT_LT(wall, sanitized() ? 300.0 : 60.0); // sanitizers run ~5-10x slower
+    // Bounded by work, not by time: both passes stop at their segment budget (below). The wall
+    // time is printed above (2.3-4.5 s in Release here; over 9 minutes before the budget).
     EXPECT_EQ(stopOf(st, "caustic_stop"), "segment_budget");
     EXPECT_EQ(stopOf(st, "global_stop"), "segment_budget");
     EXPECT_GT(st.number("photons", "caustic_emitted"), 0);
