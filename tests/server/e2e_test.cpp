@@ -26,29 +26,11 @@ using gpm::test::waitUntil;
 
 namespace {
 
-// A small Cornell-like scene for the path tracer; `extra` adds objects.
 std::string scene(int w, int h, int spp, const std::string& name = "e2e",
                   const std::string& extra = "") {
-    return "version: 1\nname: " + name + "\nrender: {integrator: pt, width: " + std::to_string(w) +
-           ", height: " + std::to_string(h) + ", spp: " + std::to_string(spp) +
-           ", max_depth: 6}\n"
-           "camera: {from: [0, 1, 3.9], to: [0, 1, 0], up: [0, 1, 0], fov: 38}\n"
-           "materials:\n  wall: {type: matte, color: 0.5}\n  glass: {type: dielectric, ior: 1.5}\n"
-           "lights:\n  - {type: area, center: [0, 1.99, 0], size: [0.5, 0.5], normal: [0, -1, 0], "
-           "color: 1, power: 40}\n"
-           "objects:\n"
-           "  - {id: floor, type: quad, material: wall, vertices: [[-1, 0, -1], [-1, 0, 1], [1, 0, "
-           "1], [1, 0, -1]]}\n"
-           "  - {id: back, type: quad, material: wall, vertices: [[-1, 0, -1], [1, 0, -1], [1, 2, "
-           "-1], [-1, 2, -1]]}\n"
-           "  - {id: ball, type: sphere, material: glass, center: [0, 0.45, 0], radius: 0.45, "
-           "subdivisions: 2}\n" +
-           extra;
+    return gpm::test::ptBoxScene(w, h, spp, name, extra);
 }
-
-// A closed tetrahedron in OBJ, for upload tests.
-const char* kTetraObj = "v 0 0 0\nv 0.5 0 0\nv 0 0.5 0\nv 0 0 0.5\n"
-                        "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+using gpm::test::kTetraObj;
 const std::string kMeshObject = "  - {id: tet, type: mesh, file: meshes/tet.obj, material: wall, "
                                 "transform: [{translate: [0.3, 0, 0.3]}]}\n";
 

@@ -23,23 +23,9 @@ using gpm::test::waitUntil;
 namespace {
 
 std::string scene(int w, int h, int spp, const std::string& extra = "") {
-    return "version: 1\nname: scale\nrender: {integrator: pt, width: " + std::to_string(w) +
-           ", height: " + std::to_string(h) + ", spp: " + std::to_string(spp) +
-           ", max_depth: 6}\n"
-           "camera: {from: [0, 1, 3.9], to: [0, 1, 0], up: [0, 1, 0], fov: 38}\n"
-           "materials:\n  wall: {type: matte, color: 0.5}\n  glass: {type: dielectric, ior: 1.5}\n"
-           "lights:\n  - {type: area, center: [0, 1.99, 0], size: [0.5, 0.5], normal: [0, -1, 0], "
-           "color: 1, power: 40}\n"
-           "objects:\n"
-           "  - {id: floor, type: quad, material: wall, vertices: [[-1, 0, -1], [-1, 0, 1], [1, 0, "
-           "1], [1, 0, -1]]}\n"
-           "  - {id: ball, type: sphere, material: glass, center: [0, 0.45, 0], radius: 0.45, "
-           "subdivisions: 2}\n" +
-           extra;
+    return gpm::test::ptBoxScene(w, h, spp, "scale", extra, false);
 }
-
-const char* kTetraObj = "v 0 0 0\nv 0.5 0 0\nv 0 0.5 0\nv 0 0 0.5\n"
-                        "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+using gpm::test::kTetraObj;
 
 // A `gpm worker` child process; output in its own log file.
 class WorkerProcess {
@@ -50,19 +36,7 @@ public:
     bool start() {
         std::vector<std::string> args = {GPM_BINARY, "worker"};
         args.insert(args.end(), m_args.begin(), m_args.end());
-        m_pid = ::fork();
-        if (m_pid == 0) {
-            FILE* f = std::fopen(m_log.c_str(), "w");
-            if (f) {
-                ::dup2(fileno(f), 1);
-                ::dup2(fileno(f), 2);
-            }
-            std::vector<char*> argv;
-            for (auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-            argv.push_back(nullptr);
-            ::execv(argv[0], argv.data());
-            std::_Exit(127);
-        }
+        m_pid = gpm::test::spawnLogged(args, m_log);
         return waitUntil([&] { return log().find("rendering from") != std::string::npos; }, 20);
     }
     int kill(int sig) {

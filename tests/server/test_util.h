@@ -45,6 +45,50 @@ template <class F> bool waitUntil(F pred, double seconds) {
     return pred();
 }
 
+// Runs args (args[0]: the program) in a child process with stdout and stderr in logPath.
+inline pid_t spawnLogged(const std::vector<std::string>& args, const std::string& logPath) {
+    pid_t pid = ::fork();
+    if (pid == 0) {
+        FILE* f = std::fopen(logPath.c_str(), "w");
+        if (f) {
+            ::dup2(fileno(f), 1);
+            ::dup2(fileno(f), 2);
+        }
+        std::vector<char*> argv;
+        for (auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+        argv.push_back(nullptr);
+        ::execv(argv[0], argv.data());
+        std::_Exit(127);
+    }
+    return pid;
+}
+
+// A small Cornell-like scene for the path tracer (floor, optional back wall, glass ball);
+// `extra` adds objects.
+inline std::string ptBoxScene(int w, int h, int spp, const std::string& name,
+                              const std::string& extra = "", bool backWall = true) {
+    return "version: 1\nname: " + name + "\nrender: {integrator: pt, width: " + std::to_string(w) +
+           ", height: " + std::to_string(h) + ", spp: " + std::to_string(spp) +
+           ", max_depth: 6}\n"
+           "camera: {from: [0, 1, 3.9], to: [0, 1, 0], up: [0, 1, 0], fov: 38}\n"
+           "materials:\n  wall: {type: matte, color: 0.5}\n  glass: {type: dielectric, ior: 1.5}\n"
+           "lights:\n  - {type: area, center: [0, 1.99, 0], size: [0.5, 0.5], normal: [0, -1, 0], "
+           "color: 1, power: 40}\n"
+           "objects:\n"
+           "  - {id: floor, type: quad, material: wall, vertices: [[-1, 0, -1], [-1, 0, 1], [1, 0, "
+           "1], [1, 0, -1]]}\n" +
+           std::string(backWall ? "  - {id: back, type: quad, material: wall, vertices: [[-1, 0, "
+                                  "-1], [1, 0, -1], [1, 2, -1], [-1, 2, -1]]}\n"
+                                : "") +
+           "  - {id: ball, type: sphere, material: glass, center: [0, 0.45, 0], radius: 0.45, "
+           "subdivisions: 2}\n" +
+           extra;
+}
+
+// A closed tetrahedron in OBJ, for upload tests.
+inline const char* const kTetraObj = "v 0 0 0\nv 0.5 0 0\nv 0 0.5 0\nv 0 0 0.5\n"
+                                     "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+
 inline std::string readAll(const std::filesystem::path& p) {
     std::ifstream f(p, std::ios::binary);
     std::ostringstream os;
@@ -100,19 +144,7 @@ public:
         const std::string logPath = m_logs.back();
         std::vector<std::string> args = {GPM_BINARY, "serve", "--data", m_dataDir, "--port", "0"};
         args.insert(args.end(), m_extra.begin(), m_extra.end());
-        m_pid = ::fork();
-        if (m_pid == 0) {
-            FILE* f = std::fopen(logPath.c_str(), "w");
-            if (f) {
-                ::dup2(fileno(f), 1);
-                ::dup2(fileno(f), 2);
-            }
-            std::vector<char*> argv;
-            for (auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-            argv.push_back(nullptr);
-            ::execv(argv[0], argv.data());
-            std::_Exit(127);
-        }
+        m_pid = spawnLogged(args, logPath);
         m_port = 0;
         waitUntil(
             [&] {
