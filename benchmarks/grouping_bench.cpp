@@ -71,16 +71,15 @@ BENCHMARK(BM_MergeGlassSphere)
     ->UseRealTime()
     ->Iterations(3);
 
-// Double-layer tree queries (N = 50) over 2,000 beams of 50 photons on a floor.
-static void BM_GroupQuery(benchmark::State& state) {
-    std::mt19937_64 rng(1);
-    std::uniform_real_distribution<float> u(0, 1);
+// Photons of disk-shaped beams on the floor y = 0, each beam its own history.
+struct FloorBeams {
     std::vector<Photon> photons;
     std::vector<Vec3f> normals;
     HistorySet h;
-    for (uint32_t g = 0; g < 2000; ++g) {
-        float cx = 10 * u(rng), cz = 10 * u(rng), rad = 0.05f + 0.2f * u(rng);
-        for (int i = 0; i < 50; ++i) {
+    template <typename Rng>
+    void add(Rng& rng, uint32_t g, float cx, float cz, float rad, int count) {
+        std::uniform_real_distribution<float> u(0, 1);
+        for (int i = 0; i < count; ++i) {
             float r = rad * std::sqrt(u(rng)), t = 6.2831853f * u(rng);
             Photon p{};
             p.position = {cx + r * std::cos(t), 0, cz + r * std::sin(t)};
@@ -92,6 +91,18 @@ static void BM_GroupQuery(benchmark::State& state) {
             h.add({0, g, 0});
         }
     }
+};
+
+// Double-layer tree queries (N = 50) over 2,000 beams of 50 photons on a floor.
+static void BM_GroupQuery(benchmark::State& state) {
+    std::mt19937_64 rng(1);
+    std::uniform_real_distribution<float> u(0, 1);
+    FloorBeams beams;
+    for (uint32_t g = 0; g < 2000; ++g) {
+        float cx = 10 * u(rng), cz = 10 * u(rng), rad = 0.05f + 0.2f * u(rng);
+        beams.add(rng, g, cx, cz, rad, 50);
+    }
+    auto& [photons, normals, h] = beams;
     Clustering c = clusterHistories(h, 3);
     GroupedPhotonMap map;
     map.build(photons, normals, c, 1.0f, GroupMapSettings{});
@@ -118,22 +129,11 @@ BENCHMARK(BM_GroupQuery)->Unit(benchmark::kMicrosecond);
 static void BM_EstimateGroupedVsPlain(benchmark::State& state) {
     std::mt19937_64 rng(3);
     std::uniform_real_distribution<float> u(0, 1);
-    std::vector<Photon> photons;
-    std::vector<Vec3f> normals;
-    HistorySet h;
+    FloorBeams beams;
     auto add = [&](uint32_t g, float cx, float cz, float rad, int count) {
-        for (int i = 0; i < count; ++i) {
-            float r = rad * std::sqrt(u(rng)), t = 6.2831853f * u(rng);
-            Photon p{};
-            p.position = {cx + r * std::cos(t), 0, cz + r * std::sin(t)};
-            p.setRelativePower({1, 1, 1});
-            p.direction = encodeOctahedral({0, 1, 0});
-            p.index = uint32_t(photons.size());
-            photons.push_back(p);
-            normals.push_back({0, 1, 0});
-            h.add({0, g, 0});
-        }
+        beams.add(rng, g, cx, cz, rad, count);
     };
+    auto& [photons, normals, h] = beams;
     for (uint32_t g = 0; g < 12; ++g) add(g, 2 + 6 * u(rng), 2 + 6 * u(rng), 3 + u(rng), 4000);
     for (uint32_t g = 12; g < 2012; ++g)
         add(g, 10 * u(rng), 10 * u(rng), 0.05f + 0.2f * u(rng), 50);

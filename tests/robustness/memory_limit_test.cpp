@@ -21,18 +21,7 @@ using gpm::test::TempDir;
 namespace {
 
 std::string photonScene(uint64_t caustic, uint64_t global, const std::string& integrator = "gpm") {
-    return "version: 1\nname: big_maps\nrender: {integrator: " + integrator +
-           ", width: 16, height: 16, spp: 1, max_depth: 6, photons: {caustic: " +
-           std::to_string(caustic) + ", global: " + std::to_string(global) +
-           ", nearest: 20}}\ncamera: {from: [0, 3, 0.01], to: [0, 0, 0], up: [0, 0, -1]}\n"
-           "materials:\n  floor: {type: matte, color: 0.8}\n  glass: {type: dielectric, ior: 1.5}\n"
-           "lights:\n  - {type: point, position: [0.5, 2.5, 0], power: 50}\n"
-           "objects:\n"
-           "  - {type: quad, material: floor, vertices: [[-2, 0, -2], [-2, 0, 2], [2, 0, 2], [2, "
-           "0, "
-           "-2]]}\n"
-           "  - {type: sphere, material: glass, center: [0, 0.8, 0], radius: 0.3, subdivisions: "
-           "2}\n";
+    return gpm::test::photonScene(integrator, caustic, global, 20, "big_maps");
 }
 
 struct CliRun {

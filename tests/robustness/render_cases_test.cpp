@@ -332,22 +332,7 @@ TEST(EmptyScene, LightWithoutObjectsRendersBlackOrIsRefused) {
 // ---- tiny photon maps ----
 
 namespace {
-std::string photonScene(const std::string& integrator, uint64_t caustic, uint64_t global,
-                        uint32_t nearest) {
-    return "version: 1\nname: photons\nrender: {integrator: " + integrator +
-           ", width: 16, height: 16, spp: 1, max_depth: 6, photons: {caustic: " +
-           std::to_string(caustic) + ", global: " + std::to_string(global) +
-           ", nearest: " + std::to_string(nearest) + "}}\n" +
-           "camera: {from: [0, 3, 0.01], to: [0, 0, 0], up: [0, 0, -1], fov: 40}\n"
-           "materials:\n  floor: {type: matte, color: 0.8}\n  glass: {type: dielectric, ior: 1.5}\n"
-           "lights:\n  - {type: point, position: [0.5, 2.5, 0], power: 50}\n"
-           "objects:\n"
-           "  - {type: quad, material: floor, vertices: [[-2, 0, -2], [-2, 0, 2], [2, 0, 2], [2, "
-           "0, "
-           "-2]]}\n"
-           "  - {type: sphere, material: glass, center: [0, 0.8, 0], radius: 0.3, subdivisions: "
-           "2}\n";
-}
+using gpm::test::photonScene;
 } // namespace
 
 TEST(TinyPhotonMaps, OnePhotonIsFinite) {

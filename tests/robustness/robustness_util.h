@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <string>
 
@@ -16,6 +17,23 @@ namespace gpm::test {
 inline bool sanitized() {
     const char* v = std::getenv("GPM_SANITIZED");
     return v && std::string(v) == "1";
+}
+
+// A floor under a point light with a glass ball: a small photon-mapping scene.
+inline std::string photonScene(const std::string& integrator, uint64_t caustic, uint64_t global,
+                               uint32_t nearest, const std::string& name = "photons") {
+    return "version: 1\nname: " + name + "\nrender: {integrator: " + integrator +
+           ", width: 16, height: 16, spp: 1, max_depth: 6, photons: {caustic: " +
+           std::to_string(caustic) + ", global: " + std::to_string(global) +
+           ", nearest: " + std::to_string(nearest) + "}}\n" +
+           "camera: {from: [0, 3, 0.01], to: [0, 0, 0], up: [0, 0, -1], fov: 40}\n"
+           "materials:\n  floor: {type: matte, color: 0.8}\n  glass: {type: dielectric, ior: 1.5}\n"
+           "lights:\n  - {type: point, position: [0.5, 2.5, 0], power: 50}\n"
+           "objects:\n"
+           "  - {type: quad, material: floor, vertices: [[-2, 0, -2], [-2, 0, 2], [2, 0, 2], [2, "
+           "0, -2]]}\n"
+           "  - {type: sphere, material: glass, center: [0, 0.8, 0], radius: 0.3, subdivisions: "
+           "2}\n";
 }
 
 // The parsed scene; records a test failure with the parser's messages when it does not parse.
