@@ -400,17 +400,6 @@ bool GroupedPhotonMap::region(const Vec3f& p, const Vec3f& n, std::vector<Region
     return true;
 }
 
-uint64_t GroupedPhotonMap::regionKey(const Vec3f& p, const Vec3f& n) const {
-    const std::vector<uint32_t>& struck = struckAt(*this, p, n);
-    if (struck.empty()) return 0;
-    uint64_t h = 0x9e3779b97f4a7c15ull ^ struck.size();
-    for (uint32_t g : struck) {
-        h ^= g + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
-        h *= 0xff51afd7ed558ccdull;
-    }
-    return h | 1;
-}
-
 size_t GroupedPhotonMap::gatherFrom(std::span<const uint32_t> groups, const Vec3f& p, uint32_t k,
                                     float maxDist2, std::vector<GatheredPhoton>& out) const {
     thread_local std::vector<PhotonNeighbor> nb;

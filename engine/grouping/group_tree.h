@@ -104,9 +104,6 @@ public:
     // the boundary's moments (box, Epanechnikov and Silverman kernels).
     float groupCoverage(uint32_t group, const Vec3f& p, const Vec3f& n, float r2, KernelKind kernel,
                         float inner = -1, bool wholeInside = false) const;
-    // A hash of the struck groups at (p, n) (0 when none): pixel reuse never mixes estimates made
-    // from different group sets, so a caustic edge stays as sharp as the boundaries make it.
-    uint64_t regionKey(const Vec3f& p, const Vec3f& n) const override;
     bool region(const Vec3f& p, const Vec3f& n, std::vector<RegionEntry>& out) const override;
     // Flux per unit boundary area of each group (relative power units), for region().
     const std::vector<float>& groupDensities() const { return m_density; }

@@ -213,7 +213,7 @@ TEST(GroupTree, EmptyMap) {
     EXPECT_EQ(map.gather({0, 0, 0}, {0, 1, 0}, 10, INFINITY, out), 0u);
 }
 
-TEST(GroupTree, RegionKeySplitsAtBoundaries) {
+TEST(GroupTree, RegionsSplitAtBoundaries) {
     // Two overlapping beams on the floor (A around x = -0.3, B around x = +0.3, radius 0.5) with
     // different histories, so two groups whose boundaries overlap on -0.2 < x < 0.2.
     Scene s;
@@ -248,26 +248,37 @@ TEST(GroupTree, RegionKeySplitsAtBoundaries) {
     ASSERT_NE(struck(onlyB, up), struck(onlyA1, up));
     ASSERT_TRUE(struck(outside, up).empty());
 
-    const uint64_t a = map.regionKey(onlyA1, up), ab = map.regionKey(both1, up);
-    EXPECT_NE(a, 0u);
-    EXPECT_NE(ab, 0u);
-    EXPECT_EQ(map.regionKey(onlyA2, up), a); // same group, another point
-    EXPECT_EQ(map.regionKey(both2, up), ab);
-    EXPECT_NE(a, ab); // A only vs A and B
-    EXPECT_NE(map.regionKey(onlyB, up), a);
-    EXPECT_NE(map.regionKey(onlyB, up), ab);
-    EXPECT_EQ(map.regionKey(outside, up), 0u);
-    EXPECT_EQ(map.regionKey(onlyA1, -up), 0u); // the unlit side of the floor strikes nothing
-    // The key does not depend on what this thread queried before (the cached last query).
+    auto region = [&](const PhotonLookup& l, const Vec3f& p, const Vec3f& n) {
+        std::vector<PhotonLookup::RegionEntry> r;
+        EXPECT_EQ(l.region(p, n, r), &l == &map);
+        return r;
+    };
+    auto sim = [&](const Vec3f& p, const Vec3f& q) {
+        return regionSimilarity(region(map, p, up), region(map, q, up));
+    };
+    const auto a = region(map, onlyA1, up), ab = region(map, both1, up);
+    ASSERT_EQ(a.size(), 1u);
+    ASSERT_EQ(ab.size(), 2u);
+    EXPECT_GT(a[0].weight, 0.0f);
+    EXPECT_EQ(sim(onlyA1, onlyA2), 1.0f); // same group, another point
+    EXPECT_EQ(sim(both1, both2), 1.0f);
+    // A only vs A and B: two beams of equal density, so A holds about half the weight: never
+    // shared (the reuse threshold is 0.95).
+    EXPECT_NEAR(sim(onlyA1, both1), 0.5f, 0.15f);
+    EXPECT_EQ(sim(onlyB, onlyA1), 0.0f);
+    EXPECT_EQ(sim(outside, onlyA1), 0.0f);
+    EXPECT_EQ(sim(outside, outside), 1.0f);
+    EXPECT_TRUE(region(map, onlyA1, -up).empty()); // the unlit side of the floor strikes nothing
+    // The region does not depend on what this thread queried before (the cached last query).
     std::vector<GatheredPhoton> out;
     map.gather(both1, up, 10, INFINITY, out);
-    EXPECT_EQ(map.regionKey(onlyA1, up), a);
+    EXPECT_EQ(region(map, onlyA1, up)[0].id, a[0].id);
     map.gather(onlyA1, up, 10, INFINITY, out);
-    EXPECT_EQ(map.regionKey(both1, up), ab);
-    // A plain kd-tree lookup has one region everywhere.
+    EXPECT_EQ(region(map, both1, up).size(), 2u);
+    // A plain kd-tree lookup has no regions (one region everywhere).
     PhotonKdTree all(s.photons);
-    EXPECT_EQ(KdTreeLookup(&all, 1.0f).regionKey(onlyA1, up), 0u);
-    EXPECT_EQ(KdTreeLookup(&all, 1.0f).regionKey(outside, up), 0u);
+    KdTreeLookup plain(&all, 1.0f);
+    EXPECT_TRUE(region(plain, onlyA1, up).empty());
 
     // Many groups: for random point pairs (half of them close together, so many share their
     // groups), keys are equal exactly when the struck lists are, and 0 exactly when empty.
@@ -286,20 +297,23 @@ TEST(GroupTree, RegionKeySplitsAtBoundaries) {
         std::vector<uint32_t> g1, g2;
         big.struckGroups(p, n, g1);
         big.struckGroups(p2, n, g2);
-        const uint64_t k1 = big.regionKey(p, n), k2 = big.regionKey(p2, n);
-        ASSERT_EQ(k1 == 0, g1.empty()) << "query " << q;
-        ASSERT_EQ(k2 == 0, g2.empty()) << "query " << q;
+        std::vector<PhotonLookup::RegionEntry> r1, r2;
+        ASSERT_TRUE(big.region(p, n, r1));
+        ASSERT_TRUE(big.region(p2, n, r2));
+        ASSERT_EQ(r1.size(), g1.size()) << "query " << q;
+        for (size_t i = 0; i < r1.size(); ++i) ASSERT_EQ(r1[i].id, g1[i]) << "query " << q;
+        const float similarity = regionSimilarity(r1, r2);
         if (g1 == g2) {
-            ASSERT_EQ(k1, k2) << "query " << q;
+            ASSERT_EQ(similarity, 1.0f) << "query " << q;
             equalNonEmpty += !g1.empty();
         } else {
             ++differ;
-            collisions += k1 == k2;
+            collisions += similarity == 1.0f; // different lists read as the same region
             splits += !g1.empty() && !g2.empty();
         }
     }
-    std::printf("region keys over 2000 pairs: %zu equal non-empty lists, %zu different (%zu both "
-                "non-empty), %zu collisions\n",
+    std::printf("regions over 2000 pairs: %zu equal non-empty lists, %zu different (%zu both "
+                "non-empty), %zu read as equal\n",
                 equalNonEmpty, differ, splits, collisions);
     EXPECT_EQ(collisions, 0u);
     EXPECT_GT(equalNonEmpty, 100u); // the test saw shared regions

@@ -55,12 +55,10 @@ public:
         (void)p, (void)n, (void)k, (void)maxDist2, (void)kernel, (void)out;
         return false;
     }
-    // Which photons this lookup can return at (p, n), as a key: estimates at two points may be
-    // shared (pixel reuse) only if their keys are equal. A plain map returns 0 everywhere; a
-    // grouped map a hash of the struck groups, so sharing never crosses a group boundary.
-    // Finer than the key (grouped maps): the struck groups at (p, n), ascending, each with the
-    // flux per unit area it brings (its photons' power over its boundary's area). Returns false
-    // for a lookup without groups (then regionKey decides).
+    // Which photons this lookup can return at (p, n), for pixel reuse: a grouped map fills the
+    // struck groups, ascending, each with the flux per unit area it brings (its photons' power
+    // over its boundary's area) and returns true; a plain map, one region everywhere, returns
+    // false.
     struct RegionEntry {
         uint32_t id;
         float weight;
@@ -70,11 +68,26 @@ public:
         out.clear();
         return false;
     }
-    virtual uint64_t regionKey(const Vec3f& p, const Vec3f& n) const {
-        (void)p, (void)n;
-        return 0;
-    }
 };
+
+// Weighted Jaccard similarity of two ascending region lists: the weight both hold over the weight
+// either holds (1 when both are empty). Pixel reuse shares an estimate above 0.95.
+inline float regionSimilarity(const std::vector<PhotonLookup::RegionEntry>& a,
+                              const std::vector<PhotonLookup::RegionEntry>& b) {
+    double both = 0, any = 0;
+    size_t i = 0, j = 0;
+    while (i < a.size() || j < b.size()) {
+        if (j == b.size() || (i < a.size() && a[i].id < b[j].id)) {
+            any += a[i++].weight;
+        } else if (i == a.size() || b[j].id < a[i].id) {
+            any += b[j++].weight;
+        } else {
+            both += a[i].weight, any += a[i].weight;
+            ++i, ++j;
+        }
+    }
+    return any > 0 ? float(both / any) : 1.0f;
+}
 
 // Search-radius hints: the squared radius of this thread's previous full k-NN search per lookup.
 // A search first caps itself at 1.5x that radius, which prunes from the first photon on; when

@@ -50,7 +50,8 @@ inline Vec3f orientedNormal(const Hit& h, const Vec3f& wo) {
 }
 
 // Pixel reuse (docs/photon-mapping.md): the samples of one pixel share a photon estimate made on
-// the same facet and side, with the same lookup region key, within `reuse` of its radius. The
+// the same facet and side, within `reuse` of its radius (grouped maps: with nearly the same
+// struck groups, regionSimilarity). The
 // kernel is hundreds of pixel footprints wide, so the estimate barely changes over one pixel;
 // a pixel's 16 samples then cost about one k-NN search instead of 16.
 class PixelEstimateCache {
@@ -70,11 +71,10 @@ public:
             return m_scratch;
         }
         const bool grouped = lookup.region(p, n, m_region);
-        const uint64_t key = grouped ? 0 : lookup.regionKey(p, n);
         for (int i = 0; i < m_used; ++i) {
             const Slot& sl = m_slots[i];
             if (sl.facet == facet && dot(sl.n, n) > 0.999f && lengthSquared(p - sl.p) <= sl.reach2 &&
-                (grouped ? similarity(sl.region, m_region) >= kRegionSimilarity : sl.key == key)) {
+                (!grouped || regionSimilarity(sl.region, m_region) >= kRegionSimilarity)) {
                 ++reused;
                 return sl.estimate;
             }
@@ -85,33 +85,15 @@ public:
             return m_scratch;
         }
         Slot& sl = m_slots[m_used++];
-        sl.facet = facet, sl.key = key, sl.p = p, sl.n = n, sl.reach2 = reuse * reuse * e.radius2;
+        sl.facet = facet, sl.p = p, sl.n = n, sl.reach2 = reuse * reuse * e.radius2;
         sl.estimate = e;
         sl.region.assign(m_region.begin(), m_region.end());
         return sl.estimate;
-    }
-    // Weighted Jaccard of two ascending region lists (1 when both are empty).
-    static float similarity(const std::vector<PhotonLookup::RegionEntry>& a,
-                            const std::vector<PhotonLookup::RegionEntry>& b) {
-        double both = 0, any = 0;
-        size_t i = 0, j = 0;
-        while (i < a.size() || j < b.size()) {
-            if (j == b.size() || (i < a.size() && a[i].id < b[j].id)) {
-                any += a[i++].weight;
-            } else if (i == a.size() || b[j].id < a[i].id) {
-                any += b[j++].weight;
-            } else {
-                both += a[i].weight, any += a[i].weight;
-                ++i, ++j;
-            }
-        }
-        return any > 0 ? float(both / any) : 1.0f;
     }
 
 private:
     struct Slot {
         uint32_t facet;
-        uint64_t key;
         Vec3f p, n;
         float reach2;
         RadianceEstimate estimate;
