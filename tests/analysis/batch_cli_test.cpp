@@ -139,3 +139,29 @@ TEST(StudyCommand, TableHasARowPerMethodAndBudgetAndErrorFallsForPt) {
     EXPECT_NE(slurp(out / "study_rmse.svg").find("data-name=\"pm\""), std::string::npos);
     fs::remove_all(d);
 }
+
+// `gpm reproduce` end to end on the light-leakage experiment at a tenth of its size: the page has
+// Table 5.1 with the dissertation's times, the machine, and a measured leak finding (PM leaks,
+// GPM's right room is exactly black).
+TEST(ReproduceCommand, LeakExperimentWritesTableAndMeasuredFinding) {
+    fs::path d = tempDir("reproduce");
+    fs::path out = d / "out";
+    ASSERT_EQ(run("reproduce -o " + out.string() + " --scale 0.1 --pt-spp 4 --scenes " +
+                      std::string(GPM_SOURCE_DIR) + "/scenes/dissertation --only " +
+                      "rooms_pm,rooms_gpm,rooms_pm_leak,rooms_gpm_leak,rooms_pt_leak",
+                  d / "r.log"),
+              0)
+        << slurp(d / "r.log");
+    std::string md = slurp(out / "results.md");
+    EXPECT_NE(md.find("## Table 5.1"), std::string::npos) << md;
+    EXPECT_NE(md.find("272.1"), std::string::npos) << "the dissertation's two-room PM time";
+    EXPECT_NE(md.find("machine"), std::string::npos);
+    EXPECT_NE(md.find("| rooms_gpm_leak | 0 |"), std::string::npos) << md;
+    size_t f = md.find("Finding (PM leaks, GPM does not)");
+    ASSERT_NE(f, std::string::npos) << md;
+    std::string finding = md.substr(f, md.find('\n', f) - f);
+    EXPECT_NE(finding.find("GPM's 0"), std::string::npos) << finding;
+    EXPECT_NE(finding.find("agrees"), std::string::npos) << finding;
+    EXPECT_TRUE(fs::exists(out / "results"));
+    fs::remove_all(d);
+}
