@@ -26,6 +26,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 namespace gpm::cli {
@@ -77,57 +78,10 @@ void writeThumb(const std::string& preview, const std::string& out, int maxWidth
     if (!small.write(out, TypeDesc::UINT8)) throw std::runtime_error(small.geterror());
 }
 
-// Pinhole projection of a world point to pixel coordinates (the engine's camera: vertical fov).
-Vec2f project(const CameraDesc& c, int w, int h, Vec3f p) {
-    Vec3f fwd = normalize(c.to - c.from), right = normalize(cross(fwd, c.up)),
-          up = cross(right, fwd);
-    Vec3f d = p - c.from;
-    float z = dot(d, fwd), t = std::tan(c.fov * float(M_PI) / 360.0f);
-    float nx = dot(d, right) / z / t, ny = dot(d, up) / z / t;
-    return {w * 0.5f + nx * h * 0.5f, h * 0.5f - ny * h * 0.5f};
-}
-
 Mask rectMask(int w, int h, int x0, int y0, int x1, int y1) {
     Mask m{w, h, std::vector<uint8_t>(size_t(w) * h, 0)};
     for (int y = std::max(0, y0); y < std::min(h, y1); ++y)
         for (int x = std::max(0, x0); x < std::min(w, x1); ++x) m.inside[size_t(y) * w + x] = 1;
-    return m;
-}
-
-// Pixels covered by the scene's gems as the camera sees them (their triangles projected and
-// filled), grown by `grow` px: the brilliant's caustic layer also holds the stone's own facets,
-// whose sharp geometric edges are the same for every integrator and would swamp the floor's.
-Mask gemMask(const SceneDesc& s, int w, int h, int grow) {
-    Mask m{w, h, std::vector<uint8_t>(size_t(w) * h, 0)};
-    for (const ObjectDesc& o : s.objects) {
-        if (o.type != ObjectType::Gem || !o.mesh) continue;
-        for (const auto& t : o.mesh->triangles) {
-            Vec2f p[3];
-            for (int k = 0; k < 3; ++k) p[k] = project(s.camera, w, h, o.mesh->positions[t[k]]);
-            float area =
-                (p[1].x - p[0].x) * (p[2].y - p[0].y) - (p[2].x - p[0].x) * (p[1].y - p[0].y);
-            if (area == 0) continue;
-            int x0 = std::max(0, int(std::floor(std::min({p[0].x, p[1].x, p[2].x}))) - grow);
-            int x1 = std::min(w - 1, int(std::ceil(std::max({p[0].x, p[1].x, p[2].x}))) + grow);
-            int y0 = std::max(0, int(std::floor(std::min({p[0].y, p[1].y, p[2].y}))) - grow);
-            int y1 = std::min(h - 1, int(std::ceil(std::max({p[0].y, p[1].y, p[2].y}))) + grow);
-            for (int y = y0; y <= y1; ++y)
-                for (int x = x0; x <= x1; ++x) {
-                    // Inside the triangle grown by `grow`: each edge function, over the edge's
-                    // length, is a signed distance.
-                    Vec2f q{x + 0.5f, y + 0.5f};
-                    bool in = true;
-                    for (int k = 0; k < 3 && in; ++k) {
-                        Vec2f a = p[k], b = p[(k + 1) % 3];
-                        float e = ((b.x - a.x) * (q.y - a.y) - (q.x - a.x) * (b.y - a.y)) *
-                                  (area > 0 ? 1.0f : -1.0f);
-                        float len = std::hypot(b.x - a.x, b.y - a.y);
-                        in = len == 0 || e / len >= -float(grow);
-                    }
-                    if (in) m.inside[size_t(y) * w + x] = 1;
-                }
-        }
-    }
     return m;
 }
 
@@ -239,6 +193,54 @@ int compareEdgeNormal(const EdgeNormalWidth& a, const EdgeNormalWidth& b) {
     return a.median + margin < b.median ? -1 : a.median > b.median + margin ? 1 : 0;
 }
 
+// The brilliant's caustic edge widths for one PM/GPM pair, over the floor part of PM's caustic
+// region: edge-normal widths raw, on the 3x3 box mean, and with the stone's facets in.
+struct BrilliantEdges {
+    size_t region = 0, floor = 0;
+    std::optional<EdgeNormalWidth> pm, gpm, pmBox, gpmBox, pmStone, gpmStone;
+};
+std::optional<BrilliantEdges> brilliantEdges(const Image& pmIm, const Image& gpmIm,
+                                             const SceneDesc& desc) {
+    auto reg = causticRegion(pmIm, false);
+    auto floorReg = floorCausticRegion(pmIm, desc, 3);
+    if (!reg || !floorReg) return std::nullopt;
+    auto boxed = [](const Image& im) {
+        Image out = im;
+        out.aovs["caustic"] = boxFiltered(aovImage(im, "caustic")).pixels;
+        return out;
+    };
+    BrilliantEdges e;
+    e.region = reg->count(), e.floor = floorReg->count();
+    e.pm = causticEdgeNormal(pmIm, *floorReg), e.gpm = causticEdgeNormal(gpmIm, *floorReg);
+    e.pmBox = causticEdgeNormal(boxed(pmIm), *floorReg);
+    e.gpmBox = causticEdgeNormal(boxed(gpmIm), *floorReg);
+    e.pmStone = causticEdgeNormal(pmIm, *reg), e.gpmStone = causticEdgeNormal(gpmIm, *reg);
+    return e;
+}
+// -1: GPM narrower beyond two combined standard errors, raw and on the 3x3 mean; 0 as wide; 1
+// wider; 2 the two disagree; 3 not measurable.
+int brilliantVerdict(const BrilliantEdges& e) {
+    if (!e.pm || !e.gpm || !e.pmBox || !e.gpmBox) return 3;
+    int c = compareEdgeNormal(*e.gpm, *e.pm), cb = compareEdgeNormal(*e.gpmBox, *e.pmBox);
+    return c != cb ? 2 : c;
+}
+std::string brilliantEdgeText(const BrilliantEdges& e) {
+    std::string s = "Caustic edge width on the floor (edge-normal) PM " + edgeNormalText(e.pm) +
+                    ", GPM " + edgeNormalText(e.gpm) + "; on the 3x3 mean PM " +
+                    edgeNormalText(e.pmBox) + ", GPM " + edgeNormalText(e.gpmBox) +
+                    " (with the stone's facets in: PM " + edgeNormalText(e.pmStone) + ", GPM " +
+                    edgeNormalText(e.gpmStone) + "): ";
+    int v = brilliantVerdict(e);
+    if (v == 3) return s + "not measurable: fewer than 3 usable edges.";
+    return s +
+           (v == 2   ? "not decided: the raw and 3x3-mean widths compare differently"
+            : v < 0  ? "agrees: GPM's is narrower, beyond two standard errors"
+            : v == 1 ? "differs: GPM's is wider, beyond two standard errors"
+                     : "differs: GPM's is as wide as PM's, within two standard errors") +
+           " (GPM/PM " + fmtNumber(e.gpm->median / e.pm->median, 3) + ", 3x3 mean " +
+           fmtNumber(e.gpmBox->median / e.pmBox->median, 3) + ").";
+}
+
 struct LodPoint {
     double reduced, valid;
 };
@@ -318,6 +320,19 @@ int runReproduce(const ReproduceArgs& a) {
             s.render.photons.global = global;
         };
     };
+    // The brilliant at fewer caustic photons (× scale²), optionally under a smaller square light:
+    // GPM's edge shows only where PM's k-NN radius is wider than the beams' penumbrae
+    // (docs/gpm.md, "Edge sharpness against photon count").
+    auto brilliantVariant = [withCaustic](IntegratorKind k, uint64_t caustic, float lightSize) {
+        return [=](SceneDesc& s) {
+            s.render.integrator = k;
+            s.render.photons.caustic = caustic;
+            if (lightSize > 0)
+                for (LightDesc& l : s.lights)
+                    if (l.type == LightType::Area) l.size = {lightSize, lightSize, 0.0f};
+            withCaustic(s);
+        };
+    };
     const std::string sph = "fig5_1_glass_sphere.yaml", rooms = "fig5_7_two_rooms.yaml",
                       dia = "fig5_9_brilliant.yaml";
     std::vector<Run> runs = {
@@ -341,6 +356,14 @@ int runReproduce(const ReproduceArgs& a) {
         {"brilliant_pm", dia, "5.9", "round brilliant, PM", photon(IntegratorKind::Pm)},
         {"brilliant_gpm", dia, "5.10", "round brilliant, GPM", photon(IntegratorKind::Gpm)},
         {"brilliant_pt", dia, "5.11", "round brilliant, PT", pt},
+        {"brilliant_pm_20k", dia, "5.9", "round brilliant, PM, fewer caustic photons",
+         brilliantVariant(IntegratorKind::Pm, 20000, 0)},
+        {"brilliant_gpm_20k", dia, "5.10", "round brilliant, GPM, fewer caustic photons",
+         brilliantVariant(IntegratorKind::Gpm, 20000, 0)},
+        {"brilliant_pm_small", dia, "5.9", "round brilliant, PM, 2 cm light, fewer photons",
+         brilliantVariant(IntegratorKind::Pm, 50000, 0.02f)},
+        {"brilliant_gpm_small", dia, "5.10", "round brilliant, GPM, 2 cm light, fewer photons",
+         brilliantVariant(IntegratorKind::Gpm, 50000, 0.02f)},
         {"emerald_gpm", "fig5_12_emerald.yaml", "5.12", "emerald cut, GPM",
          integ(IntegratorKind::Gpm)},
         {"pear_gpm", "fig5_13_pear.yaml", "5.13", "pear cut, GPM", integ(IntegratorKind::Gpm)},
@@ -623,7 +646,7 @@ int runReproduce(const ReproduceArgs& a) {
         const SceneDesc& s = by[id]->desc;
         // Right room: right of the divider's projection (x = 0 at the front edge z = 1), with a
         // margin.
-        Vec2f front = project(s.camera, im.width, im.height, {0.0f, 0.0f, 1.0f});
+        Vec2f front = projectToPixel(s.camera, im.width, im.height, {0.0f, 0.0f, 1.0f});
         int x0 = int(std::ceil(front.x)) + std::max(2, im.width / 50);
         Mask right = rectMask(im.width, im.height, x0, 0, im.width, im.height);
         Mask left = rectMask(im.width, im.height, 0, 0, im.width - x0, im.height);
@@ -649,55 +672,21 @@ int runReproduce(const ReproduceArgs& a) {
        << " |\n\n";
     if (ok("brilliant_pm") && ok("brilliant_gpm")) {
         auto reg = causticRegion(by["brilliant_pm"]->result.image, false);
-        if (reg) {
-            // Edge-normal widths: the caustic is many scattered beams, so a width along radial
-            // lines from one centroid depends on where the centroid lies (3.9 -> 87 px for a
-            // 4 px move at full scale); across each edge it does not. Measured on the floor only
-            // (the region without the stone, grown 3 px), raw and on the 3x3 box mean.
-            const Image& pmIm = by["brilliant_pm"]->result.image;
-            const Image& gpmIm = by["brilliant_gpm"]->result.image;
-            Mask stone = gemMask(by["brilliant_pm"]->desc, pmIm.width, pmIm.height, 3);
-            Mask floorReg = *reg;
-            for (size_t i = 0; i < floorReg.inside.size(); ++i)
-                if (stone.inside[i]) floorReg.inside[i] = 0;
-            auto boxed = [](const Image& im) {
-                Image c = aovImage(im, "caustic");
-                Image out = im;
-                out.aovs["caustic"] = boxFiltered(c).pixels;
-                return out;
-            };
-            auto np = causticEdgeNormal(pmIm, floorReg), ng = causticEdgeNormal(gpmIm, floorReg);
-            auto npBox = causticEdgeNormal(boxed(pmIm), floorReg),
-                 ngBox = causticEdgeNormal(boxed(gpmIm), floorReg);
-            auto withStone = causticEdgeNormal(pmIm, *reg),
-                 withStoneG = causticEdgeNormal(gpmIm, *reg);
+        auto e = brilliantEdges(by["brilliant_pm"]->result.image, by["brilliant_gpm"]->result.image,
+                                by["brilliant_pm"]->desc);
+        if (reg && e) {
             md << "Caustic region: pixels where PM's caustic layer exceeds 5% of its 99.9th "
                   "percentile ("
-               << reg->count() << " px); for the edge, the floor part of it (" << floorReg.count()
+               << e->region << " px); for the edge, the floor part of it (" << e->floor
                << " px): the caustic layer also holds the stone's own facets, whose sharp "
                   "geometric edges are the same for both methods, so the stone's projected "
-                  "triangles, grown 3 px, are left out. Edge: the edge-normal width as for the "
-                  "sphere, in both renders (the same 1M caustic photons each), and on the layers' "
-                  "3x3 box mean; GPM's is narrower when it is so beyond two combined standard "
-                  "errors in both. The radial width is not used: it needs one focus around a "
-                  "centroid, and this caustic has none.\n\n"
-               << "- **Finding (PM blurry, GPM sharp).** Caustic edge width on the floor "
-                  "(edge-normal) PM "
-               << edgeNormalText(np) << ", GPM " << edgeNormalText(ng) << "; on the 3x3 mean PM "
-               << edgeNormalText(npBox) << ", GPM " << edgeNormalText(ngBox)
-               << " (with the stone's facets in: PM " << edgeNormalText(withStone) << ", GPM "
-               << edgeNormalText(withStoneG) << "): ";
-            if (!np || !ng || !npBox || !ngBox)
-                md << "not measurable: fewer than 3 usable edges.";
-            else {
-                int c = compareEdgeNormal(*ng, *np), cb = compareEdgeNormal(*ngBox, *npBox);
-                md << (c != cb  ? "not decided: the raw and 3x3-mean widths compare differently"
-                       : c < 0  ? "agrees: GPM's is narrower, beyond two standard errors"
-                       : c == 1 ? "differs: GPM's is wider, beyond two standard errors"
-                                : "differs: GPM's is as wide as PM's, within two standard errors")
-                   << " (GPM/PM " << f3(ng->median / np->median) << ", 3x3 mean "
-                   << f3(ngBox->median / npBox->median) << ").";
-            }
+                  "triangles, grown 3 px, are left out (`floorCausticRegion`). Edge: the "
+                  "edge-normal width as for the sphere, in both renders (the same "
+               << by["brilliant_pm"]->desc.render.photons.caustic
+               << " caustic photons each), and on the layers' 3x3 box mean; GPM's is narrower "
+                  "when it is so beyond two combined standard errors in both. The radial width is "
+                  "not used: it needs one focus around a centroid, and this caustic has none.\n\n"
+               << "- **Finding (PM blurry, GPM sharp).** " << brilliantEdgeText(*e);
             md << "\n";
             if (ok("brilliant_pt")) {
                 double np = boxResidualNoise(by["brilliant_pt"]->result.image, &*reg);
@@ -719,6 +708,33 @@ int runReproduce(const ReproduceArgs& a) {
             }
         }
     }
+    // The same stone at fewer photons, and under a near-point light: where PM's k-NN radius is
+    // wider than the beams' penumbrae, GPM's cut at the group boundaries can show.
+    for (auto [pmId, gpmId, light, what] :
+         {std::tuple{"brilliant_pm_20k", "brilliant_gpm_20k", "", "the dissertation's light"},
+          std::tuple{"brilliant_pm_small", "brilliant_gpm_small", ", 2 cm light",
+                     "the area light shrunk to a 2 cm square (same place and power)"}}) {
+        if (!ok(pmId) || !ok(gpmId)) continue;
+        const SceneDesc& d = by[pmId]->desc;
+        auto e = brilliantEdges(by[pmId]->result.image, by[gpmId]->result.image, d);
+        md << "\n| " << by[pmId]->caption << " | " << by[gpmId]->caption << " |\n|---|---|\n| "
+           << image(pmId) << " | " << image(gpmId) << " |\n\n"
+           << "- **Finding (PM blurry, GPM sharp, at " << d.render.photons.caustic
+           << " caustic photons" << light << ").** The same scene with " << what << " and "
+           << d.render.photons.caustic
+           << " caustic photons (the same for both), measured as above on its own region";
+        if (e)
+            md << " (" << e->floor << " px on the floor): " << brilliantEdgeText(*e);
+        else
+            md << ": not measurable (no caustic region).";
+        md << "\n";
+    }
+    if (ok("brilliant_pm_small") || ok("brilliant_pm_20k"))
+        md << "\nPM blurs an edge over its k-NN radius, GPM cuts each group at its outline, so GPM "
+              "can only be the sharper where that radius is wider than the beam's own penumbra "
+              "(the light's image through the stone) and the pixel; docs/gpm.md (\"Edge "
+              "sharpness against photon count\") measures where that holds, over photon counts "
+              "and light sizes.\n";
     md << "\n## Figs. 5.12-5.14: other cuts, several stones\n\n| emerald (5.12) | pear (5.13) | "
           "several (5.14) |\n|---|---|---|\n| "
        << image("emerald_gpm") << " | " << image("pear_gpm") << " | " << image("several_gpm")
@@ -740,8 +756,8 @@ int runReproduce(const ReproduceArgs& a) {
         if (!ok(id)) continue;
         const Image& im = by[id]->result.image;
         const SceneDesc& s = by[id]->desc;
-        Vec2f l = project(s.camera, im.width, im.height, {-0.6f, 0.0f, -1.0f});
-        Vec2f r = project(s.camera, im.width, im.height, {0.6f, 0.0f, -1.0f});
+        Vec2f l = projectToPixel(s.camera, im.width, im.height, {-0.6f, 0.0f, -1.0f});
+        Vec2f r = projectToPixel(s.camera, im.width, im.height, {0.6f, 0.0f, -1.0f});
         int band = std::max(2, im.height / 64);
         auto ratio = [&](int x0, int x1) {
             Mask edgeBand = rectMask(im.width, im.height, x0, int(l.y) - band, x1, int(l.y) + band);
