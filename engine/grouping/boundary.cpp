@@ -22,8 +22,7 @@ inline P2 sub(P2 a, P2 b) {
 }
 // A monotone function of the polar angle of (x, y) over [0, 2π), with values in [0, 4): the
 // boundary's sector search compares these instead of atan2 angles (several times cheaper).
-template <typename T>
-inline T pseudoAngle(T x, T y) {
+template <typename T> inline T pseudoAngle(T x, T y) {
     T ax = std::abs(x), ay = std::abs(y), s = ax + ay;
     if (!(s > 0)) return 0;
     T t = ay / s;
@@ -231,6 +230,15 @@ GroupBoundary GroupBoundary::build(std::span<const Vec3f> points, const Vec3f& n
     return b;
 }
 
+size_t GroupBoundary::sectorOf(Vec2f q) const {
+    const float rel = pseudoAngle(q.x * m_cos0 + q.y * m_sin0, -q.x * m_sin0 + q.y * m_cos0);
+    const size_t n = m_v.size(), bins = m_bins.size();
+    size_t i = m_bins[std::min(size_t(rel * (float(bins) * 0.25f)), bins - 1)];
+    while (i + 1 < n && m_v[i + 1].angle <= rel) ++i;
+    while (i > 0 && m_v[i].angle > rel) --i; // rounding of the bin index
+    return i;
+}
+
 bool GroupBoundary::contains2d(Vec2f q) const {
     switch (m_kind) {
     case Kind::Empty:
@@ -323,8 +331,7 @@ bool GroupBoundary::containsDisk2d(Vec2f q, float r) const {
         const size_t n = m_v.size();
         for (size_t i = 0; i < n; ++i) {
             Vec2f a = m_v[i].p(), b = m_v[i + 1 < n ? i + 1 : 0].p();
-            if (m_v[i].edge ? !clear(a, b) : (!clear(a, {0, 0}) || !clear({0, 0}, b)))
-                return false;
+            if (m_v[i].edge ? !clear(a, b) : (!clear(a, {0, 0}) || !clear({0, 0}, b))) return false;
         }
         return true;
     }
@@ -335,6 +342,119 @@ bool GroupBoundary::containsDisk2d(Vec2f q, float r) const {
         return true;
     }
     }
+}
+
+namespace {
+// One edge a-b (relative to the disk's centre, in units of its radius) of the signed-triangle
+// decomposition: returns its triangle's kernel mass minus its angle (times 2π), and the edge's
+// crossing of the ray from the centre along +x (for the winding number).
+struct EdgeMass {
+    double massMinusAngle = 0;
+    int crossing = 0;
+};
+inline double angleBetween(Vec2f a, Vec2f b) {
+    return std::atan2(double(a.x) * b.y - double(a.y) * b.x, double(a.x) * b.x + double(a.y) * b.y);
+}
+EdgeMass edgeMass(Vec2f a, Vec2f b, const GroupBoundary::RadialPoly& k) {
+    EdgeMass m;
+    // The winding number's crossing (half-open rule, so a vertex on the ray counts once).
+    if ((a.y <= 0) != (b.y <= 0)) {
+        const double t = double(a.y) / (double(a.y) - double(b.y));
+        if (double(a.x) + t * (double(b.x) - double(a.x)) > 0) m.crossing = b.y > a.y ? 1 : -1;
+    }
+    const Vec2f d = b - a;
+    const double L2 = double(d.x) * d.x + double(d.y) * d.y;
+    if (!(L2 > 0)) return m;
+    // Distance from the centre to the segment: an edge clear of the unit disk adds its angle only.
+    const double t = std::clamp(-(double(a.x) * d.x + double(a.y) * d.y) / L2, 0.0, 1.0);
+    const double px = a.x + t * d.x, py = a.y + t * d.y;
+    if (px * px + py * py >= 1.0) return m;
+    const double L = std::sqrt(L2), ex = d.x / L, ey = d.y / L;
+    // Along the edge's line: s from the foot of the perpendicular, h the signed distance (h > 0
+    // when the triangle (0, a, b) is counter-clockwise). Over a sector the kernel's mass is
+    // (1/2π) ∫ P(ρmax²) dθ with P(X) = ∫_0^X Q; inside the disk ρ² = h² + s² and dθ = h ds / ρ²,
+    // so the edge adds h ∫ R(h² + s²) ds with R(X) = P(X) / X = c0 + c1 X / 2 + c2 X² / 3.
+    const double sa = a.x * ex + a.y * ey, sb = sa + L;
+    const double h = a.x * ey - a.y * ex;
+    const double w = std::sqrt(std::max(0.0, 1.0 - h * h));
+    const double s1 = std::max(sa, -w), s2 = std::min(sb, w);
+    const double h2 = h * h, r0 = k.c0, r1 = k.c1 / 2, r2 = k.c2 / 3;
+    const double A = r0 + r1 * h2 + r2 * h2 * h2, B = r1 + 2 * r2 * h2, C = r2;
+    auto F = [&](double s) {
+        const double s2 = s * s;
+        return s * (A + s2 * (B / 3 + s2 * C / 5));
+    };
+    auto at = [&](double s) {
+        return Vec2f(float(a.x + (s - sa) * ex), float(a.y + (s - sa) * ey));
+    };
+    double mass = 0;
+    if (s2 > s1) {
+        mass += h * (F(s2) - F(s1));
+        // Outside the disk the kernel's whole radial mass (P(1) = 1) per unit angle.
+        if (sa < s1) mass += angleBetween(a, at(s1));
+        if (s2 < sb) mass += angleBetween(at(s2), b);
+    } else {
+        mass += angleBetween(a, b);
+    }
+    m.massMinusAngle = mass - angleBetween(a, b);
+    return m;
+}
+} // namespace
+
+double GroupBoundary::kernelMass2d(Vec2f q, float r, const RadialPoly& k) const {
+    if (m_kind == Kind::Empty || !(r > 0)) return 0.0;
+    const float inv = 1.0f / r;
+    double sum = 0;
+    int winding = 0;
+    auto edge = [&](Vec2f a, Vec2f b) {
+        EdgeMass e = edgeMass((a - q) * inv, (b - q) * inv, k);
+        sum += e.massMinusAngle;
+        winding += e.crossing;
+    };
+    if (m_kind == Kind::Polygon) {
+        const size_t n = m_v.size();
+        auto sector = [&](size_t i) {
+            const Vec2f a = m_v[i].p(), b = m_v[i + 1 < n ? i + 1 : 0].p();
+            if (m_v[i].edge) {
+                edge(a, b);
+            } else { // the loop goes back to C
+                edge(a, {0, 0});
+                edge({0, 0}, b);
+            }
+        };
+        const float qq = dot(q, q);
+        size_t s0 = 0, s1 = 0;
+        bool cull = qq > r * r * 1.0001f && n >= 8;
+        if (cull) {
+            // C outside the disk: only the sectors (C, V_i, V_i+1) overlapping the disk's angular
+            // range seen from C can hold an edge crossing it (one more each side against the
+            // pseudo-angles' rounding). The winding number is the sector test at q itself.
+            const float len = std::sqrt(qq), sinA = r / len, cosA = std::sqrt(1 - sinA * sinA);
+            const Vec2f d = q * (1.0f / len);
+            const Vec2f lo(d.x * cosA + d.y * sinA, -d.x * sinA + d.y * cosA);
+            const Vec2f hi(d.x * cosA - d.y * sinA, d.x * sinA + d.y * cosA);
+            s0 = sectorOf(lo), s1 = sectorOf(hi);
+            cull = (s1 + n - s0) % n + 3 < n; // else nearly every sector: the whole loop
+        }
+        if (!cull) {
+            for (size_t i = 0; i < n; ++i) sector(i);
+        } else {
+            const size_t i0 = (s0 + n - 1) % n, i1 = (s1 + 1) % n;
+            for (size_t i = i0;; i = (i + 1) % n) {
+                sector(i);
+                if (i == i1) break;
+            }
+            const size_t iq = sectorOf(q);
+            const Vec2f a = m_v[iq].p(), b = m_v[iq + 1 < n ? iq + 1 : 0].p();
+            winding = m_v[iq].edge && cross(b - a, q - a) >= 0 ? 1 : 0;
+        }
+    } else {
+        const std::vector<Vec2f> loop = outline();
+        for (size_t i = 0; i < loop.size(); ++i) edge(loop[i], loop[(i + 1) % loop.size()]);
+    }
+    // Every edge's angle sums to 2π × the winding number; the crossing ones were replaced above.
+    const double mass = (2 * kPi * double(winding) + sum) / (2 * kPi);
+    return std::clamp(mass, 0.0, 1.0);
 }
 
 uint32_t GroupBoundary::concaveGaps() const {

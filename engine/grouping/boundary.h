@@ -45,6 +45,18 @@ public:
     // least r away): a kernel disk needing no coverage test.
     bool containsDisk2d(Vec2f q, float r) const;
 
+    // The mass of a radial kernel over the part of the disk of radius r around q inside the
+    // boundary, exactly (no sampling). The kernel is (1/π r²) Q(|y - q|² / r²) on the disk with
+    // Q(x) = c0 + c1 x + c2 x², ∫_0^1 Q = 1 so the whole disk has mass 1 (box: 1; Epanechnikov:
+    // 2 - 2x; Silverman: 3(1 - x)² = 3 - 6x + 3x²). One pass over the outline: the disk is cut into
+    // the signed triangles (q, a, b) of the edges; an edge clear of the disk adds only its angle,
+    // which the winding number supplies, so only the edges crossing the disk are integrated
+    // (docs/gpm.md).
+    struct RadialPoly {
+        double c0 = 1, c1 = 0, c2 = 0;
+    };
+    double kernelMass2d(Vec2f q, float r, const RadialPoly& k) const;
+
     Kind kind() const { return m_kind; }
     const BoundaryPlane& plane() const { return m_plane; }
     uint32_t pivot() const { return m_pivot; } // index into the build's points
@@ -59,6 +71,9 @@ public:
     }
 
 private:
+    // Polygon: the vertex i whose sector [V_i, V_i+1) holds the direction of q from C.
+    size_t sectorOf(Vec2f q) const;
+
     Kind m_kind = Kind::Empty;
     BoundaryPlane m_plane;
     uint32_t m_pivot = 0;
@@ -75,10 +90,10 @@ private:
     // Sector lookup: bin b of [0, 4) (m_bins.size() bins) holds the last vertex whose angle is at
     // most the bin's start; a query walks forward from there (about one step).
     std::vector<uint32_t> m_bins;
-    float m_angle0 = 0;            // absolute polar angle of V1
+    float m_angle0 = 0;           // absolute polar angle of V1
     float m_cos0 = 1, m_sin0 = 0; // its cosine and sine: rotating by -angle0 puts V1 at angle 0
-    float m_window = 0; // the angular window of the scan
-    float m_eps = 0;    // position tolerance
+    float m_window = 0;           // the angular window of the scan
+    float m_eps = 0;              // position tolerance
     // Strip: segment a-b, half-width; Disk: radius in m_halfWidth.
     Vec2f m_a, m_b;
     float m_halfWidth = 0;

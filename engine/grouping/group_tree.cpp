@@ -777,6 +777,20 @@ float GroupedPhotonMap::coverageOf(std::span<const uint32_t> groups, const Vec3f
     return std::clamp(c, m_settings.minCoverage, 1.0f);
 }
 
+namespace {
+// The kernels' radial profiles Q (kernelWeight = Q(d²/r²) / πr²) for the exact mass.
+GroupBoundary::RadialPoly radialPolyOf(KernelKind kernel) {
+    switch (kernel) {
+    case KernelKind::Box:
+        return {1, 0, 0};
+    case KernelKind::Epanechnikov:
+        return {2, -2, 0};
+    default:
+        return {3, -6, 3};
+    }
+}
+} // namespace
+
 float GroupedPhotonMap::groupCoverage(uint32_t gi, const Vec3f& p, const Vec3f& n, float r2,
                                       KernelKind kernel, float inner, bool wholeInside) const {
     if (!(r2 > 0) || (inner >= 0 && inner * inner >= r2)) return 1.0f;
@@ -791,6 +805,10 @@ float GroupedPhotonMap::groupCoverage(uint32_t gi, const Vec3f& p, const Vec3f& 
         // moments (the kernels are polynomials in |y - q|²). A small group far inside a large
         // disk gets its true share, however small (the 64-point pattern would see 0 or 1 point).
         return float(std::clamp(kernelIntegral(g.moments, q, r2, kernel), 1e-6, 1.0));
+    }
+    if (kernel != KernelKind::Cone) { // exact, from the outline (the cone is no polynomial)
+        const double m = b.kernelMass2d(q, r, radialPolyOf(kernel));
+        return std::clamp(float(m), m_settings.minCoverage, 1.0f);
     }
     if (b.containsDisk2d(q, r)) return 1.0f;
     const uint32_t one[1] = {gi};
@@ -861,8 +879,8 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
         }
     }
     // The small groups, each alone over a disk holding its whole boundary (and so all its
-    // photons), from the moments: O(1) per group, no photon read. With a max_radius cap, or the
-    // cone kernel (not a polynomial), its photons go through the weights instead.
+    // photons), with the box kernel (its flux over its area), from the moments: O(1) per group,
+    // no photon read. With a max_radius cap its photons go through the weights instead.
     const bool capped = maxDist2 < INFINITY;
     for (size_t si = 0; si < q.struck.size(); ++si) {
         const uint32_t g = q.struck[si];
@@ -872,10 +890,14 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
         const float reach = std::sqrt(dot(qp, qp)) + grp.outlineReach;
         const float r2 = reach * reach * (1 + 1e-4f);
         if (!(r2 > 0)) continue;
-        if (!capped && kernel != KernelKind::Cone && grp.moments[0] > 0) {
-            const float c = groupCoverage(g, p, n, r2, kernel, -1, true);
+        if (!capped && grp.moments[0] > 0) {
+            // The box kernel over a disk holding the whole group: its flux over its area, flat.
+            // A smooth kernel weighs the hull's corner photons least (they lie farthest from
+            // every q inside), and the group kept only 75-87 % of its flux (docs/gpm.md, 8).
+            const float c = groupCoverage(g, p, n, r2, KernelKind::Box, -1, true);
             note(c, true);
-            const Vec3d sum = kernelIntegral(grp.power, qp, r2, kernel) * (1.0 / double(c));
+            const Vec3d sum =
+                kernelIntegral(grp.power, qp, r2, KernelKind::Box) * (1.0 / double(c));
             out.summed += Vec3f(sum);
             out.summedPhotons += m_hdr[g].photons;
         } else {

@@ -35,13 +35,13 @@ struct GroupMapSettings {
     bool coverageNormalisation = true;
     uint32_t coverageSamples = 64;
     float minCoverage = 0.125f;
-    // The struck groups of more than N photons share one N-nearest disk; their photons are
-    // normalised by the covered share of the union of those groups' boundaries (false, the
-    // default: one share per query, as fast as before) or each by its own group's share (true:
-    // also corrects one large group's edge lying inside another's; several pattern tests per
-    // query, ~3x the brilliant's render pass). Groups of at most N photons are always estimated
-    // alone with their own exact share (docs/gpm.md, decision 8).
-    bool perGroupCoverage = false;
+    // The struck groups of more than N photons share one N-nearest disk; their photons are each
+    // normalised by their own group's share of it (true, the default: exact from the outline,
+    // GroupBoundary::kernelMass2d; a large group's edge lying inside another group keeps its
+    // flux) or by the union of those groups' boundaries' share (false: the pattern test, one per
+    // query; the brilliant's floor caustic keeps ~93 % of its flux). Groups of at most N photons
+    // are always estimated alone, flat: their flux over their area (docs/gpm.md, decision 8).
+    bool perGroupCoverage = true;
 };
 
 // One valid group.
@@ -134,8 +134,8 @@ public:
     size_t gridEntries() const { return m_cellGroups.size(); }
     // Entries whose cell lies wholly inside the group's boundary (no boundary test needed).
     size_t gridInsideEntries() const {
-        return size_t(std::count_if(m_cellInner.begin(), m_cellInner.end(),
-                                    [](float d) { return d >= 0; }));
+        return size_t(
+            std::count_if(m_cellInner.begin(), m_cellInner.end(), [](float d) { return d >= 0; }));
     }
     Vec3f gridCellSize() const {
         return {m_gridInv.x > 0 ? 1 / m_gridInv.x : 0, m_gridInv.y > 0 ? 1 / m_gridInv.y : 0,
@@ -175,7 +175,7 @@ private:
     };
     std::vector<GroupHeader> m_hdr;
     std::vector<float> m_density; // flux / boundary area per group (region weights)
-    void buildPowerMoments(); // PhotonGroup::power, after absorbNoise
+    void buildPowerMoments();     // PhotonGroup::power, after absorbNoise
     void absorbNoise(std::span<const Photon> photons, std::span<const Vec3f> normals,
                      const Clustering& c);
     std::vector<uint32_t> m_absorbed;

@@ -206,3 +206,78 @@ TEST(Boundary, TiltedPlaneAndFittedNormal) {
         EXPECT_NEAR(std::abs(dot(b.plane().n, n)), 1.0f, 1e-4f);
     }
 }
+
+// The exact kernel mass over boundary ∩ disk (kernelMass2d) against a brute-force integral on a
+// fine grid with the winding-number test, for convex, concave (gaps back to C), two-lobed, strip
+// and disk boundaries, disks centred inside, outside and across edges, for all three kernels.
+TEST(Boundary, KernelMassOverDiskMatchesBruteForce) {
+    const GroupBoundary::RadialPoly kernels[3] = {{1, 0, 0}, {2, -2, 0}, {3, -6, 3}};
+    std::vector<GroupBoundary> shapes;
+    shapes.push_back(GroupBoundary::build(
+        onFloor(sample(300, 11, [](Vec2f p) { return dot(p, p) < 1.0f; })), kUp, 1.25f));
+    shapes.push_back(GroupBoundary::build( // an L: concave, with gaps back to C
+        onFloor(sample(
+            400, 12, [](Vec2f p) { return p.x < -0.5f || p.y < -0.5f; }, -1.5f, 1.5f)),
+        kUp, 1.25f));
+    shapes.push_back(GroupBoundary::build( // two lobes
+        onFloor(sample(400, 13,
+                       [](Vec2f p) {
+                           Vec2f a = p - Vec2f(-0.8f, 0), b = p - Vec2f(0.8f, 0);
+                           return dot(a, a) < 0.36f || dot(b, b) < 0.36f || std::abs(p.y) < 0.1f;
+                       })),
+        kUp, 1.25f));
+    shapes.push_back(GroupBoundary::build(onFloor({{-1, -0.5f}, {0, 0}, {1, 0.5f}}), kUp, 1.25f));
+    shapes.push_back(
+        GroupBoundary::build(onFloor({{0.2f, 0.1f}, {0.2f, 0.1f}, {0.2f, 0.1f}}), kUp, 1.25f));
+    ASSERT_EQ(shapes[1].kind(), GroupBoundary::Kind::Polygon);
+    EXPECT_GT(shapes[1].concaveGaps(), 0u);
+    ASSERT_EQ(shapes[3].kind(), GroupBoundary::Kind::Strip);
+    ASSERT_EQ(shapes[4].kind(), GroupBoundary::Kind::Disk);
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<float> u(-1.6f, 1.6f), ur(0.05f, 1.2f);
+    int checked = 0, partial = 0;
+    for (size_t s = 0; s < shapes.size(); ++s) {
+        const GroupBoundary& b = shapes[s];
+        const std::vector<Vec2f> loop = b.outline();
+        const int trials = s < 3 ? 40 : 8;
+        for (int t = 0; t < trials; ++t) {
+            Vec2f q(u(rng), u(rng));
+            float r = ur(rng);
+            if (s >= 3) { // the tiny shapes: disks around them, some holding them whole
+                const Vec2f c = loop[0];
+                q = c + Vec2f(u(rng), u(rng)) * 0.4f, r = 0.05f + 0.5f * ur(rng);
+            }
+            const int R = 500;
+            const double cell = 2.0 * r / R;
+            double brute[3] = {0, 0, 0};
+            for (int j = 0; j < R; ++j)
+                for (int i = 0; i < R; ++i) {
+                    Vec2f y(float(q.x - r + (i + 0.5) * cell), float(q.y - r + (j + 0.5) * cell));
+                    const Vec2f d = y - q;
+                    const double x = double(dot(d, d)) / (double(r) * r);
+                    if (x >= 1 || !pointInPolygonWinding(loop, y)) continue;
+                    for (int k = 0; k < 3; ++k) {
+                        const GroupBoundary::RadialPoly& K = kernels[k];
+                        brute[k] += (K.c0 + x * (K.c1 + x * K.c2)) / (kPi * r * r) * cell * cell;
+                    }
+                }
+            for (int k = 0; k < 3; ++k) {
+                const double exact = b.kernelMass2d(q, r, kernels[k]);
+                ASSERT_NEAR(exact, brute[k], 0.004 + 0.01 * brute[k])
+                    << "shape " << s << " kernel " << k << " q (" << q.x << ", " << q.y << ") r "
+                    << r;
+            }
+            ++checked;
+            partial += brute[2] > 0.02 && brute[2] < 0.98;
+        }
+    }
+    EXPECT_EQ(checked, 136);
+    EXPECT_GT(partial, 30); // most disks cross an edge: the case the formula is for
+    // Whole disks: inside a big convex boundary, and wholly outside it.
+    const GroupBoundary big = GroupBoundary::build(
+        onFloor({{-5, -5}, {5, -5}, {5, 5}, {-5, 5}, {0, 0.1f}, {0.3f, -2}}), kUp, 1.25f);
+    for (const auto& K : kernels) {
+        EXPECT_NEAR(big.kernelMass2d({0.5f, 0.5f}, 1.0f, K), 1.0, 1e-9);
+        EXPECT_NEAR(big.kernelMass2d({12, 0}, 1.0f, K), 0.0, 1e-9);
+    }
+}

@@ -68,27 +68,49 @@ double groupedFloorFlux(const GroupedPhotonMap& gm) {
     return f;
 }
 // The grouped map with one setting changed: each large group normalised by its own share.
-void buildPerGroup(const Traced& t, const GroupingReport& rep, GroupedPhotonMap& out) {
+void buildPerGroup(const Traced& t, const GroupingReport& rep, GroupedPhotonMap& out,
+                   bool perGroup = true) {
     std::vector<Vec3f> normals;
     receiverSidedHistories(t.pass.caustic, facetNormals(*t.scene), normals);
     GroupMapSettings ms;
     ms.boundaryM = t.desc.render.grouping.boundaryM;
-    ms.perGroupCoverage = true;
+    ms.perGroupCoverage = perGroup;
     out.build(t.pass.caustic.photons, normals, rep.merge.clustering, t.pass.caustic.powerScale, ms);
 }
+
+// Both lookups over one traced caustic map, with the floor's photon flux in each.
+struct FluxSetup {
+    explicit FluxSetup(const Traced& t)
+        : tree(t.pass.caustic.photons), pm(&tree, t.pass.caustic.powerScale) {
+        const PhotonMapData& map = t.pass.caustic;
+        floorFlux = floorFluxOf(map.photons, map.powerScale);
+        rep = buildGroupedMap(map, *t.scene, t.desc.render.grouping, RenderControl{}, gm);
+        groupedFloor = groupedFloorFlux(gm);
+        es.nearest = t.desc.render.photons.nearest;
+    }
+    PhotonKdTree tree;
+    KdTreeLookup pm;
+    GroupedPhotonMap gm;
+    GroupingReport rep;
+    EstimateSettings es;
+    double floorFlux = 0, groupedFloor = 0;
+};
 
 // Irradiance (E = π L for albedo 1) integrated over the floor on a res × res grid of cell centres.
 // unionCoverage: the estimate before the fix (one disk over all struck groups' photons, divided
 // by the kernel share covered by the union of their boundaries: kernelCoverage).
+struct FloorRect {
+    float x0 = -1, z0 = -1, size = 2; // a square of the floor plane y = 0
+};
 double floorIntegral(const PhotonLookup& lookup, const EstimateSettings& es, int res,
-                     bool unionCoverage = false) {
-    const double cell = 2.0 / res;
+                     bool unionCoverage = false, FloorRect rect = {}) {
+    const double cell = double(rect.size) / res;
     const Vec3f n(0, 1, 0);
     std::vector<GatheredPhoton> got;
     double sum = 0;
     for (int j = 0; j < res; ++j)
         for (int i = 0; i < res; ++i) {
-            Vec3f p(float(-1 + (i + 0.5) * cell), 0.0f, float(-1 + (j + 0.5) * cell));
+            Vec3f p(float(rect.x0 + (i + 0.5) * cell), 0.0f, float(rect.z0 + (j + 0.5) * cell));
             RadianceEstimate e;
             if (unionCoverage) {
                 lookup.gather(p, n, es.nearest, INFINITY, got);
@@ -258,10 +280,10 @@ TEST(CausticFlux, DISABLED_GlassSphereBreakdown) {
                     "(before) %.2f%%; one disk + each group's coverage %.2f%%; each group alone, "
                     "summed %.2f%%\n",
                     100 * before / groupedFloor, 100 * a / groupedFloor, 100 * b / groupedFloor);
-        // The same map with each large group normalised by its own share.
+        // The same map with the large groups normalised by their union's share.
         GroupedPhotonMap g2;
-        buildPerGroup(t, rep, g2);
-        std::printf("as rendered with perGroupCoverage: %.2f%%\n",
+        buildPerGroup(t, rep, g2, false);
+        std::printf("as rendered with the union's share (perGroupCoverage off): %.2f%%\n",
                     100 * floorIntegral(g2, es, 200) / groupedFloor);
         // Where the union hides a group's edge: floor points struck by more than one group.
         size_t struckPts = 0, multi = 0;
@@ -284,45 +306,38 @@ TEST(CausticFlux, DISABLED_GlassSphereBreakdown) {
     }
 }
 
-// Issue 5: the grouped caustic integrated over the floor keeps the floor's grouped photon flux
-// (before the fix 79 %: a small group lying inside a larger one was normalised by the union's
-// coverage and shared the larger group's small disk), and matches pm's integral but for the
-// dropped share. pm's own integral checks the harness (an unbiased estimator up to edge blur).
+// Issue 5: the grouped caustic integrated over the floor keeps the floor's grouped photon flux,
+// and matches pm's integral but for the dropped share. pm's own integral checks the harness (an
+// unbiased estimator up to edge blur). Before the fixes (docs/gpm.md, decision 8): 79 % (a small
+// group inside a larger one was normalised by the union's coverage and shared the larger group's
+// disk), then 92 % (small groups alone with the smooth kernel; large ones by the union's share).
 TEST(CausticFlux, GroupedFloorIntegralKeepsTheFlux) {
     Traced t = traceGlassSphere();
     ASSERT_TRUE(t.scene);
-    const PhotonMapData& map = t.pass.caustic;
-    const double floorFlux = floorFluxOf(map.photons, map.powerScale);
-    ASSERT_GT(floorFlux, 0);
-    PhotonKdTree tree(map.photons);
-    KdTreeLookup pm(&tree, map.powerScale);
-    GroupedPhotonMap gm;
-    GroupingReport rep =
-        buildGroupedMap(map, *t.scene, t.desc.render.grouping, RenderControl{}, gm);
-    const double groupedFloor = groupedFloorFlux(gm);
-    EstimateSettings es;
-    es.nearest = t.desc.render.photons.nearest;
-    const double ip = floorIntegral(pm, es, 200), ig = floorIntegral(gm, es, 200);
-    const double before = floorIntegral(gm, es, 200, true);
-    const double expected = ip * (1 - rep.droppedFluxShare);
+    FluxSetup f(t);
+    ASSERT_GT(f.floorFlux, 0);
+    const double ip = floorIntegral(f.pm, f.es, 200), ig = floorIntegral(f.gm, f.es, 200);
+    const double before = floorIntegral(f.gm, f.es, 200, true);
+    const double expected = ip * (1 - f.rep.droppedFluxShare);
     std::printf("floor flux %.4f (grouped %.4f, dropped %.2f%%); integral pm %.4f, gpm %.4f "
                 "(%.2f%% of pm minus dropped; union coverage %.2f%%)\n",
-                floorFlux, groupedFloor, 100 * rep.droppedFluxShare, ip, ig, 100 * ig / expected,
-                100 * before / expected);
-    EXPECT_NEAR(ip / floorFlux, 1.0, 0.02);
-    EXPECT_LT(before / groupedFloor, 0.85); // what the harness measured before the fix (79 %)
-    EXPECT_GT(ig / groupedFloor, 0.90);
-    EXPECT_LT(ig / groupedFloor, 1.03);
-    EXPECT_GT(ig / expected, 0.90);
+                f.floorFlux, f.groupedFloor, 100 * f.rep.droppedFluxShare, ip, ig,
+                100 * ig / expected, 100 * before / expected);
+    EXPECT_NEAR(ip / f.floorFlux, 1.0, 0.02);
+    EXPECT_LT(before / f.groupedFloor, 0.85); // what the harness measured before the fix (79 %)
+    // Measured 99.4 % of pm's integral minus the dropped share.
+    EXPECT_GT(ig / f.groupedFloor, 0.975);
+    EXPECT_LT(ig / f.groupedFloor, 1.03);
+    EXPECT_GT(ig / expected, 0.975);
     EXPECT_LT(ig / expected, 1.03);
-    // Each large group by its own share too (GroupMapSettings::perGroupCoverage).
-    GroupedPhotonMap g2;
-    buildPerGroup(t, rep, g2);
-    const double ig2 = floorIntegral(g2, es, 200);
-    std::printf("per-group coverage: gpm %.4f (%.2f%% of pm minus dropped)\n", ig2,
-                100 * ig2 / expected);
-    EXPECT_GT(ig2 / expected, 0.94);
-    EXPECT_LT(ig2 / expected, 1.03);
+    // The large groups by the union's share (GroupMapSettings::perGroupCoverage off) lose the
+    // edges of large groups lying inside other large groups.
+    GroupedPhotonMap gu;
+    buildPerGroup(t, f.rep, gu, false);
+    const double iu = floorIntegral(gu, f.es, 200);
+    std::printf("union share for large groups: gpm %.4f (%.2f%% of pm minus dropped)\n", iu,
+                100 * iu / expected);
+    EXPECT_LT(iu, ig - 0.02 * expected);
 }
 
 // The exact kernel share of a disk holding a whole boundary (from the boundary's moments) against
@@ -360,4 +375,69 @@ TEST(CausticFlux, ExactShareOfAWholeBoundaryMatchesBruteForce) {
         ++checked;
     }
     EXPECT_GT(checked, 10u);
+}
+
+namespace {
+// The round brilliant (scenes/brilliant.yaml, the issue's scene) traced with `caustic` photons.
+Traced traceBrilliant(uint32_t caustic) {
+    Traced t;
+    SceneParseResult r = parseSceneFile(std::string(GPM_SOURCE_DIR) + "/scenes/brilliant.yaml");
+    EXPECT_TRUE(r.ok());
+    if (!r.ok()) return t;
+    t.desc = *r.scene;
+    t.desc.render.photons.caustic = caustic;
+    t.desc.render.photons.global = 0;
+    SpectralContext sc;
+    sc.mode = ColorMode::Spectral; // as `spectral: auto` decides for the dispersive diamond
+    t.scene = std::make_unique<Scene>(t.desc, sc);
+    PhotonTracerSettings st;
+    st.causticTarget = caustic;
+    st.maxDepth = t.desc.render.maxDepth;
+    st.seed = t.desc.render.seed;
+    st.recordHistories = true;
+    t.pass = tracePhotons(*t.scene, st, RenderControl{});
+    return t;
+}
+// The square of the floor holding every floor photon of the map, with a margin.
+FloorRect floorRectOf(const std::vector<Photon>& photons) {
+    float x0 = INFINITY, x1 = -INFINITY, z0 = INFINITY, z1 = -INFINITY;
+    for (const Photon& ph : photons)
+        if (onFloor(ph)) {
+            x0 = std::min(x0, ph.position.x), x1 = std::max(x1, ph.position.x);
+            z0 = std::min(z0, ph.position.z), z1 = std::max(z1, ph.position.z);
+        }
+    const float size = 1.05f * std::max(x1 - x0, z1 - z0);
+    return {0.5f * (x0 + x1) - 0.5f * size, 0.5f * (z0 + z1) - 0.5f * size, size};
+}
+} // namespace
+
+// Issue 5 on its own scene: the brilliant's floor caustic integrated over the floor, pm and gpm
+// on the same photons, against the floor's photon flux (gpm: minus the reported dropped share).
+TEST(CausticFlux, BrilliantFloorIntegralKeepsTheFlux) {
+    Traced t = traceBrilliant(200000);
+    ASSERT_TRUE(t.scene);
+    FluxSetup f(t);
+    ASSERT_GT(f.floorFlux, 0);
+    const FloorRect rect = floorRectOf(t.pass.caustic.photons);
+    const int res = 500;
+    const double ip = floorIntegral(f.pm, f.es, res, false, rect);
+    const double ig = floorIntegral(f.gm, f.es, res, false, rect);
+    std::printf("brilliant, %zu caustic photons: floor flux %.4f (grouped %.4f = %.2f%%, dropped "
+                "share %.2f%%); floor %.3f m square, %d x %d; integral pm %.4f (%.2f%% of the "
+                "floor flux), gpm %.4f (%.2f%% of the grouped floor flux)\n",
+                t.pass.caustic.photons.size(), f.floorFlux, f.groupedFloor,
+                100 * f.groupedFloor / f.floorFlux, 100 * f.rep.droppedFluxShare, rect.size, res,
+                res, ip, 100 * ip / f.floorFlux, ig, 100 * ig / f.groupedFloor);
+    EXPECT_NEAR(ip / f.floorFlux, 1.0, 0.02);
+    // Measured 99.5 % of the grouped floor flux, 98.7 % of pm's integral minus the dropped share
+    // (pm's own 100.9 % is the harness's bias: the estimate's edge blur on a 1.4 cm grid).
+    EXPECT_GT(ig / f.groupedFloor, 0.975);
+    EXPECT_LT(ig / f.groupedFloor, 1.03);
+    EXPECT_GT(ig / (ip * (1 - f.rep.droppedFluxShare)), 0.975);
+    // The union's share for the large groups instead of each group's own: the old estimate.
+    GroupedPhotonMap gu;
+    buildPerGroup(t, f.rep, gu, false);
+    const double iu = floorIntegral(gu, f.es, res, false, rect);
+    std::printf("with the union's share for large groups: %.2f%%\n", 100 * iu / f.groupedFloor);
+    EXPECT_LT(iu, ig - 0.02 * f.groupedFloor);
 }
