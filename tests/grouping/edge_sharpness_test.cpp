@@ -66,13 +66,13 @@ double margin(const EdgeNormalWidth& a, const EdgeNormalWidth& b) {
 TEST(EdgeSharpness, GpmNarrowerThanPmWhereTheKnnRadiusExceedsThePenumbra) {
     // A 2 cm light: the beams' penumbrae are narrower than PM's 50-nearest radius at 50k
     // photons. Measured here: PM 3.37 ± 0.15 px, GPM 1.50 ± 0.03 px (gpm reproduce's 16 spp
-    // run with the global map: PM 3.35, GPM 1.70).
+    // run with the global map: PM 3.35, GPM 1.55).
     Edges small = measure(0.02f);
     EXPECT_LT(small.gpm.median + margin(small.gpm, small.pm), small.pm.median);
     EXPECT_LT(small.gpm.median, 0.75 * small.pm.median);
     // The dissertation's 0.25 m light: each beam's penumbra is wider than that radius, and GPM's
     // edge, cut at outlines that hold the whole penumbra, follows the penumbra, not the photon
-    // count. Measured here: GPM 3.32 ± 0.25 px, PM 3.58 ± 0.26 px (as wide as PM's).
+    // count. Measured here: GPM 3.41 ± 0.24 px, PM 3.58 ± 0.26 px (as wide as PM's).
     Edges big = measure(0.25f);
     EXPECT_GT(big.gpm.median, small.gpm.median + margin(big.gpm, small.gpm));
     EXPECT_GT(big.gpm.median, 1.5 * small.gpm.median);
