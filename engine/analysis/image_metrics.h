@@ -2,6 +2,7 @@
 #pragma once
 
 #include "engine/image.h"
+#include "engine/spectral/spectrum.h" // luminance: Rec.709 Y of a linear RGB value
 
 #include <cstdint>
 #include <optional>
@@ -9,10 +10,6 @@
 
 namespace gpm {
 
-// Rec.709 luminance of a linear RGB value.
-inline float luminance(const Vec3f& c) {
-    return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z;
-}
 
 // A per-pixel selection (true = inside), same size as the image it goes with.
 struct Mask {
