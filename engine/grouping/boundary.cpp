@@ -352,9 +352,6 @@ struct EdgeMass {
     double massMinusAngle = 0;
     int crossing = 0;
 };
-inline double angleBetween(Vec2f a, Vec2f b) {
-    return std::atan2(double(a.x) * b.y - double(a.y) * b.x, double(a.x) * b.x + double(a.y) * b.y);
-}
 EdgeMass edgeMass(Vec2f a, Vec2f b, const GroupBoundary::RadialPoly& k) {
     EdgeMass m;
     // The winding number's crossing (half-open rule, so a vertex on the ray counts once).
@@ -384,19 +381,10 @@ EdgeMass edgeMass(Vec2f a, Vec2f b, const GroupBoundary::RadialPoly& k) {
         const double s2 = s * s;
         return s * (A + s2 * (B / 3 + s2 * C / 5));
     };
-    auto at = [&](double s) {
-        return Vec2f(float(a.x + (s - sa) * ex), float(a.y + (s - sa) * ey));
-    };
-    double mass = 0;
-    if (s2 > s1) {
-        mass += h * (F(s2) - F(s1));
-        // Outside the disk the kernel's whole radial mass (P(1) = 1) per unit angle.
-        if (sa < s1) mass += angleBetween(a, at(s1));
-        if (s2 < sb) mass += angleBetween(at(s2), b);
-    } else {
-        mass += angleBetween(a, b);
-    }
-    m.massMinusAngle = mass - angleBetween(a, b);
+    // Inside the disk the triangle's mass replaces its angle; outside it the kernel's whole radial
+    // mass (P(1) = 1) per unit angle is the angle itself, so only [s1, s2] differs from it.
+    // The angle [s1, s2] subtends: the points are s e - h n in the edge's frame (e, n).
+    if (s2 > s1) m.massMinusAngle = h * (F(s2) - F(s1)) - std::atan2(h * (s2 - s1), s1 * s2 + h2);
     return m;
 }
 } // namespace

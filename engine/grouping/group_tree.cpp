@@ -821,6 +821,9 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
     const LastQuery& q = queryAt(*this, p, n);
     thread_local std::vector<uint32_t> large;
     thread_local std::vector<std::pair<uint32_t, float>> seen; // group, its coverage
+    // Each group's share once per query: a slot per group (reset below), not a search of seen.
+    thread_local std::vector<float> slot;
+    if (slot.size() < m_groups.size()) slot.resize(m_groups.size(), -1.0f);
     large.clear(), seen.clear();
     out.photons.clear(), out.weight.clear();
     out.summed = Vec3f(0, 0, 0), out.summedPhotons = 0;
@@ -862,14 +865,13 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
             }
             for (size_t i = 0; r2 > 0 && i < out.photons.size(); ++i) {
                 const GatheredPhoton& x = out.photons[i];
-                float c = m_settings.perGroupCoverage ? -1.0f : cu;
-                for (size_t j = 0; c < 0 && j < seen.size(); ++j)
-                    if (seen[j].first == x.source) c = seen[j].second;
+                float c = m_settings.perGroupCoverage ? slot[x.source] : cu;
                 if (c < 0) {
                     auto it = std::lower_bound(q.struck.begin(), q.struck.end(), x.source);
                     c = groupCoverage(x.source, p, n, r2, kernel,
                                       innerOf(size_t(it - q.struck.begin())));
                     seen.push_back({x.source, c});
+                    slot[x.source] = c;
                     note(c);
                 }
                 float w = kernelWeight(kernel, x.d2, r2);
@@ -912,6 +914,8 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
         }
         if (large.empty()) out.radius2 = std::max(out.radius2, r2);
     }
+    for (const auto& [g, c] : seen)
+        if (g != UINT32_MAX) slot[g] = -1.0f;
     const size_t groupsSeen = seen.size() + (q.struck.size() - large.size());
     if (groupsSeen > 0 && (!out.photons.empty() || out.summedPhotons > 0)) {
         out.coverage = float(covSum / double(groupsSeen));
