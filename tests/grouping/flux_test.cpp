@@ -14,6 +14,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <memory>
 #include <string>
@@ -414,12 +415,15 @@ FloorRect floorRectOf(const std::vector<Photon>& photons) {
 // Issue 5 on its own scene: the brilliant's floor caustic integrated over the floor, pm and gpm
 // on the same photons, against the floor's photon flux (gpm: minus the reported dropped share).
 TEST(CausticFlux, BrilliantFloorIntegralKeepsTheFlux) {
-    Traced t = traceBrilliant(200000);
+    // Under the sanitizers a lighter run of the same check (GPM_SANITIZED=1, scripts/test.sh).
+    const char* san = std::getenv("GPM_SANITIZED");
+    const bool light = san && std::string(san) == "1";
+    Traced t = traceBrilliant(light ? 60000 : 200000);
     ASSERT_TRUE(t.scene);
     FluxSetup f(t);
     ASSERT_GT(f.floorFlux, 0);
     const FloorRect rect = floorRectOf(t.pass.caustic.photons);
-    const int res = 500;
+    const int res = light ? 300 : 500;
     const double ip = floorIntegral(f.pm, f.es, res, false, rect);
     const double ig = floorIntegral(f.gm, f.es, res, false, rect);
     std::printf("brilliant, %zu caustic photons: floor flux %.4f (grouped %.4f = %.2f%%, dropped "
