@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -69,6 +70,10 @@ double margin(const EdgeNormalWidth& a, const EdgeNormalWidth& b) {
 } // namespace
 
 TEST(EdgeSharpness, GpmNarrowerThanPmWhereTheKnnRadiusExceedsThePenumbra) {
+    // Three full-size renders: a numerical check, too slow under the sanitizers, whose render
+    // path GpmRender.* and CausticFlux.* already run there.
+    if (const char* san = std::getenv("GPM_SANITIZED"); san && std::string(san) == "1")
+        GTEST_SKIP() << "numerical check; skipped under the sanitizers";
     // A 2 cm light: the beams' penumbrae are narrower than PM's 50-nearest radius at 50k
     // photons. Measured here: PM 3.37 ± 0.15 px, GPM 1.50 ± 0.03 px (gpm reproduce's 16 spp
     // run with the global map: PM 3.35, GPM 1.55).
