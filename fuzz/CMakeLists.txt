@@ -16,7 +16,7 @@ get_filename_component(GPM_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/.. ABSOLUTE)
 
 # Project code is instrumented for coverage and ASan/UBSan; only the executables link libFuzzer.
 set(GPM_FUZZ_SAN -fsanitize=address,undefined -fno-sanitize-recover=undefined)
-add_compile_options(-O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link ${GPM_FUZZ_SAN}
+add_compile_options(-O1 -g1 -fno-omit-frame-pointer -fsanitize=fuzzer-no-link ${GPM_FUZZ_SAN}
   -Wno-unused-parameter)
 
 find_package(PkgConfig REQUIRED)

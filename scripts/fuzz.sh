@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (fuzz/, a separate clang project in build-fuzz/) and runs each one
-# for a bounded time on its seed corpus; exits non-zero if any target crashed, hung or leaked.
+# for a bounded time on its seed corpus, two at a time (GPM_FUZZ_JOBS); exits non-zero if any
+# target crashed, hung or leaked.
 # Usage: scripts/fuzz.sh [SECONDS_PER_TARGET (default 40)] [TARGET...]
 # The mutation seed is fixed (GPM_FUZZ_SEED, default 1) so a run can be replayed.
 # Findings (crash-*, timeout-*, leak-*, oom-*) land in build-fuzz/findings/<target>/.
@@ -27,25 +28,22 @@ max_len() {
   esac
 }
 
-failed=()
-for t in "${TARGETS[@]}"; do
-  seeds="fuzz/corpus/$t"
-  [ -d "$seeds" ] || { echo "fuzz.sh: no seed corpus $seeds" >&2; exit 2; }
+# One target's bounded run; its exit status goes to $BUILD/$t.rc.
+run_target() {
+  local t=$1
+  local seeds="fuzz/corpus/$t"
   # New inputs go to a scratch corpus in the build folder; the committed seeds stay untouched.
-  work="$BUILD/corpus/$t"
-  findings="$BUILD/findings/$t"
+  local work="$BUILD/corpus/$t" findings="$BUILD/findings/$t"
   mkdir -p "$work" "$findings"
-  flags=()
-  dirs=("$work" "$seeds")
+  local flags=() dirs=("$work" "$seeds")
   # The server allocates on its own threads between inputs: LSan's per-input check would blame
   # the input for those; leaks are still checked at exit.
   [ "$t" = fuzz_http ] && flags+=(-detect_leaks=0)
   # Past findings are replayed too (new inputs are written only to the first folder, $work).
   [ -d "fuzz/regressions/$t" ] && dirs+=("fuzz/regressions/$t")
-  echo "== $t: ${SECONDS_PER_TARGET} s"
-  rc=0
+  local rc=0
   # Targets clean their temp folders on exit, but not after a crash: keep them in the build dir.
-  tmp="$BUILD/tmp/$t"
+  local tmp="$BUILD/tmp/$t"
   rm -rf "$tmp" && mkdir -p "$tmp"
   TMPDIR="$PWD/$tmp" \
   LSAN_OPTIONS=suppressions="$PWD/fuzz/lsan.supp" \
@@ -55,11 +53,31 @@ for t in "${TARGETS[@]}"; do
       -rss_limit_mb=2048 \
       -max_len="$(max_len "$t")" -print_final_stats=1 -artifact_prefix="$findings/" \
       "${flags[@]}" "${dirs[@]}" >"$BUILD/$t.log" 2>&1 || rc=$?
-  grep -aE '^stat::(number_of_executed_units|average_exec_per_sec|peak_rss_mb)' "$BUILD/$t.log" \
-    | tr '\n' ' ' || true
-  echo
+  echo "$rc" >"$BUILD/$t.rc"
+}
+
+for t in "${TARGETS[@]}"; do
+  [ -d "fuzz/corpus/$t" ] || { echo "fuzz.sh: no seed corpus fuzz/corpus/$t" >&2; exit 2; }
+done
+# libFuzzer runs one input at a time: the targets run side by side, one per core (GPM_FUZZ_JOBS,
+# default 2), each for its full time, so the total is about (targets / jobs) x SECONDS.
+JOBS=${GPM_FUZZ_JOBS:-2}
+echo "== ${#TARGETS[@]} targets, ${SECONDS_PER_TARGET} s each, ${JOBS} at a time"
+running=0
+for t in "${TARGETS[@]}"; do
+  if [ "$running" -ge "$JOBS" ]; then wait -n || true; running=$((running - 1)); fi
+  run_target "$t" &
+  running=$((running + 1))
+done
+wait || true
+
+failed=()
+for t in "${TARGETS[@]}"; do
+  rc=$(cat "$BUILD/$t.rc" 2>/dev/null || echo 99)
+  echo "== $t: $(grep -aE '^stat::(number_of_executed_units|average_exec_per_sec|peak_rss_mb)' \
+    "$BUILD/$t.log" | tr '\n' ' ' || true)"
   if [ "$rc" -ne 0 ]; then
-    echo "!! $t failed (exit $rc); see $BUILD/$t.log and $findings/" >&2
+    echo "!! $t failed (exit $rc); see $BUILD/$t.log and $BUILD/findings/$t/" >&2
     grep -m5 -E 'ERROR|SUMMARY|runtime error|Test unit written' "$BUILD/$t.log" >&2 || true
     failed+=("$t")
   fi

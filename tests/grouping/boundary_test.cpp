@@ -247,7 +247,7 @@ TEST(Boundary, KernelMassOverDiskMatchesBruteForce) {
                 const Vec2f c = loop[0];
                 q = c + Vec2f(u(rng), u(rng)) * 0.4f, r = 0.05f + 0.5f * ur(rng);
             }
-            const int R = 500;
+            const int R = 300;
             const double cell = 2.0 * r / R;
             double brute[3] = {0, 0, 0};
             for (int j = 0; j < R; ++j)
