@@ -282,8 +282,17 @@ bool GroupBoundary::contains2d(Vec2f q) const {
         return onSegment(a) || onSegment(bb);
     }
     Vec2f e = bb - a;
-    float el = std::sqrt(dot(e, e));
-    return cross(e, q - a) >= -m_eps * std::max(el, 1.0f);
+    const float c = cross(e, q - a);
+    if (c >= 0) return true;
+    // Outside the edge's line by at most the tolerance: inside only if that near the edge
+    // itself. A sliver sector (two vertices at almost one angle) has an almost radial edge whose
+    // line runs on far beyond it inside the sector, so the line alone would hold points far out.
+    const float ee = dot(e, e), el = std::sqrt(ee);
+    const float tol = m_eps * std::max(el, 1.0f) / std::max(el, 1e-30f);
+    if (-c > tol * el) return false;
+    const float t = ee > 0 ? std::clamp(dot(q - a, e) / ee, 0.0f, 1.0f) : 0.0f;
+    const Vec2f d = q - a - e * t;
+    return dot(d, d) <= tol * tol;
 }
 
 std::vector<Vec2f> GroupBoundary::outline() const {

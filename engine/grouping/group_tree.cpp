@@ -490,7 +490,7 @@ bool GroupedPhotonMap::cellOf(const Vec3f& p, uint32_t& cell, uint32_t* sub) con
 
 void GroupedPhotonMap::buildGrid() {
     m_cellStart.clear(), m_cellGroups.clear(), m_cellInner.clear(), m_hdr.clear();
-    m_subIn.clear(), m_subOut.clear(), m_density.clear();
+    m_subIn.clear(), m_subOut.clear(), m_density.clear(), m_projHalf.clear();
     if (m_groups.empty()) return;
     // Each group's box: its boundary outline lifted to 3-D, grown by the plane tolerance and
     // by a margin covering the boundary test's own tolerances, then clipped to the sphere's box.
@@ -599,15 +599,34 @@ void GroupedPhotonMap::buildGrid() {
     Vec3f cellSize;
     for (int a = 0; a < 3; ++a) cellSize[a] = m_gridInv[a] > 0 ? 1.0f / m_gridInv[a] : 0.0f;
     const float halfDiag = 0.5f * length(cellSize);
-    // Sub-cells of an "across" entry: 4 per axis along the axes of the cell's larger extents (a
-    // flat grid of floor caustics gets 4 x 4), at most 64, one bit each in two masks.
+    // Sub-cells of an "across" entry along the axes of the cell's larger extents that the
+    // groups' planes do not face: 4 per axis over three axes, 8 over two (floor caustics: 8 x 8),
+    // 64 over one; one bit each in two 64-bit masks.
     const float maxCell = maxComponent(cellSize);
-    for (int a = 0; a < 3; ++a) m_sub[a] = cellSize[a] >= 0.25f * maxCell && maxCell > 0 ? 4 : 1;
+    // An axis the groups' planes nearly all face (a floor's y) separates nothing: no sub-cells
+    // along it (mean |normal| component over the photons > 0.9).
+    Vec3d facing(0, 0, 0);
+    double weight = 0;
+    for (const PhotonGroup& g : m_groups) {
+        const double w = double(g.tree.size());
+        facing += Vec3d(std::abs(g.normal.x), std::abs(g.normal.y), std::abs(g.normal.z)) * w;
+        weight += w;
+    }
+    bool wide[3];
+    int wideCount = 0;
+    for (int a = 0; a < 3; ++a) {
+        wide[a] = cellSize[a] >= 0.25f * maxCell && maxCell > 0 &&
+                  !(weight > 0 && facing[a] > 0.9 * weight);
+        wideCount += wide[a];
+    }
+    const uint32_t per = wideCount == 3 ? 4 : wideCount == 2 ? 8 : 64; // 64 bits in all
+    for (int a = 0; a < 3; ++a) m_sub[a] = wide[a] ? per : 1;
     m_subCount = m_sub[0] * m_sub[1] * m_sub[2];
     const Vec3f subSize(cellSize.x / float(m_sub[0]), cellSize.y / float(m_sub[1]),
                         cellSize.z / float(m_sub[2]));
     const float subHalfDiag = 0.5f * length(subSize);
     m_subIn.assign(m_cellGroups.size(), 0), m_subOut.assign(m_cellGroups.size(), 0);
+    m_projHalf.assign(m_groups.size(), {halfDiag, subHalfDiag});
     tbb::parallel_for(tbb::blocked_range<uint32_t>(0, uint32_t(m_groups.size()), 8),
                       [&](const auto& r) {
         for (uint32_t gi = r.begin(); gi != r.end(); ++gi) {
@@ -626,6 +645,22 @@ void GroupedPhotonMap::buildGrid() {
             }
             const float margin =
                 4 * std::max(edgeTol, 1e-5f * reach + eps) + 1e-5f * (halfDiag + reach);
+            // How far a cell's (sub-cell's) points project from its centre's projection onto
+            // the group's plane: the largest projected corner offset (a floor's cells project
+            // to their x-z square, whatever their height).
+            auto projectedHalf = [&](const Vec3f& size) {
+                float m2 = 0;
+                for (int k = 0; k < 8; ++k) {
+                    const Vec3f d((k & 1 ? 0.5f : -0.5f) * size.x, (k & 2 ? 0.5f : -0.5f) * size.y,
+                                  (k & 4 ? 0.5f : -0.5f) * size.z);
+                    const float dn = dot(d, pl.n);
+                    m2 = std::max(m2, dot(d, d) - dn * dn);
+                }
+                return std::sqrt(std::max(m2, 0.0f)) * (1 + 1e-5f);
+            };
+            const float cellHalf = std::min(halfDiag, projectedHalf(cellSize));
+            const float subHalf = std::min(subHalfDiag, projectedHalf(subSize));
+            m_projHalf[gi] = {cellHalf, subHalf};
             std::vector<uint32_t> near;
             forCells(g, [&](size_t c) {
                 uint32_t x = uint32_t(c % size_t(m_res[0]));
@@ -637,7 +672,7 @@ void GroupedPhotonMap::buildGrid() {
                 // Distance to the outline, and the edges that come near the cell's disk.
                 near.clear();
                 double best2 = INFINITY;
-                const double reach2 = double(halfDiag + margin) * double(halfDiag + margin);
+                const double reach2 = double(cellHalf + margin) * double(cellHalf + margin);
                 for (uint32_t i = 0; i < loop.size(); ++i) {
                     double d2 = segmentDistance2(loop[i], loop[(i + 1) % loop.size()], q);
                     best2 = std::min(best2, d2);
@@ -646,9 +681,9 @@ void GroupedPhotonMap::buildGrid() {
                 float dist = float(std::sqrt(best2));
                 bool in = g.boundary.contains2d(q);
                 float cls = -1.0f;
-                if (in && dist - halfDiag - margin >= 0)
-                    cls = dist - halfDiag - margin;
-                else if (!in && dist > halfDiag + margin)
+                if (in && dist - cellHalf - margin >= 0)
+                    cls = dist - cellHalf - margin;
+                else if (!in && dist > cellHalf + margin)
                     cls = kOutside;
                 auto first = m_cellGroups.begin() + m_cellStart[c];
                 auto last = m_cellGroups.begin() + m_cellStart[c + 1];
@@ -672,9 +707,9 @@ void GroupedPhotonMap::buildGrid() {
                         b2 = std::min(b2, segmentDistance2(loop[i], loop[(i + 1) % loop.size()], qs));
                     float ds = float(std::sqrt(b2));
                     bool ins = g.boundary.contains2d(qs);
-                    if (ins && ds - subHalfDiag - margin >= 0)
+                    if (ins && ds - subHalf - margin >= 0)
                         subIn |= uint64_t(1) << k;
-                    else if (!ins && ds > subHalfDiag + margin)
+                    else if (!ins && ds > subHalf + margin)
                         subOut |= uint64_t(1) << k;
                 }
                 m_subIn[entry] = subIn, m_subOut[entry] = subOut;
@@ -713,6 +748,18 @@ void GroupedPhotonMap::struckGroups(const Vec3f& p, const Vec3f& n, std::vector<
     uint32_t sub = 0;
     if (!m_cellStart.empty() && cellOf(p, cell, &sub)) {
         const uint64_t bit = uint64_t(1) << sub;
+        // p's distances to its cell's and sub-cell's centres sharpen the entries' inner bounds.
+        const uint32_t rx = uint32_t(m_res[0]), ry = uint32_t(m_res[1]);
+        const uint32_t ci[3] = {cell % rx, (cell / rx) % ry, cell / (rx * ry)};
+        const uint32_t si[3] = {sub % m_sub[0], (sub / m_sub[0]) % m_sub[1],
+                                sub / (m_sub[0] * m_sub[1])};
+        Vec3f cellC, subC;
+        for (int a = 0; a < 3; ++a) {
+            const float size = m_gridInv[a] > 0 ? 1 / m_gridInv[a] : 0;
+            cellC[a] = m_gridMin[a] + (float(ci[a]) + 0.5f) * size;
+            subC[a] = m_gridMin[a] + (float(ci[a]) + (float(si[a]) + 0.5f) / float(m_sub[a])) * size;
+        }
+        const float toCell = length(p - cellC), toSub = length(p - subC);
         for (uint32_t e = m_cellStart[cell]; e < m_cellStart[cell + 1]; ++e) {
             uint32_t gi = m_cellGroups[e];
             const GroupHeader& g = m_hdr[gi];
@@ -723,10 +770,17 @@ void GroupedPhotonMap::struckGroups(const Vec3f& p, const Vec3f& n, std::vector<
             const float in = m_cellInner[e];
             // An "across" entry whose sub-cell holding p is wholly outside: never struck here.
             if (in < 0 && (m_subOut[e] & bit)) continue;
-            if (accepts(gi, p, n, &tally, in >= 0 || (m_subIn[e] & bit))) { // ascending lists
+            const bool subInside = in < 0 && (m_subIn[e] & bit);
+            if (accepts(gi, p, n, &tally, in >= 0 || subInside)) { // ascending lists
                 out.push_back(gi);
-                if (inners) inners->push_back(in);
-                if (in > inner || innerG == UINT32_MAX) inner = std::max(inner, in), innerG = gi;
+                // A lower bound on p's distance to the boundary (-1: unknown).
+                const std::pair<float, float> half = m_projHalf[gi];
+                const float innerP = in >= 0      ? in + std::max(0.0f, half.first - toCell)
+                                     : subInside ? std::max(0.0f, half.second - toSub)
+                                                 : -1.0f;
+                if (inners) inners->push_back(innerP);
+                if (innerP > inner || innerG == UINT32_MAX)
+                    inner = std::max(inner, innerP), innerG = gi;
             }
         }
     }
@@ -932,7 +986,7 @@ size_t GroupedPhotonMap::memoryBytes() const {
                m_shared.bytes() + m_slotGroup.capacity() * 4 +
                m_hdr.capacity() * sizeof(GroupHeader) +
                (m_cellStart.capacity() + m_cellGroups.capacity() + m_cellInner.capacity()) * 4 +
-               (m_subIn.capacity() + m_subOut.capacity()) * 8;
+               (m_subIn.capacity() + m_subOut.capacity()) * 8 + m_projHalf.capacity() * 8;
     for (auto& g : m_groups) b += g.tree.bytes() + g.boundary.memoryBytes();
     return b;
 }

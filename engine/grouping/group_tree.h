@@ -14,6 +14,7 @@
 #include <atomic>
 #include <cstdint>
 #include <span>
+#include <array>
 #include <vector>
 
 namespace gpm {
@@ -137,6 +138,8 @@ public:
         return size_t(
             std::count_if(m_cellInner.begin(), m_cellInner.end(), [](float d) { return d >= 0; }));
     }
+    // Sub-cells per cell along x, y, z (for "across" entries' masks).
+    std::array<uint32_t, 3> gridSubcells() const { return {m_sub[0], m_sub[1], m_sub[2]}; }
     Vec3f gridCellSize() const {
         return {m_gridInv.x > 0 ? 1 / m_gridInv.x : 0, m_gridInv.y > 0 ? 1 / m_gridInv.y : 0,
                 m_gridInv.z > 0 ? 1 / m_gridInv.z : 0};
@@ -205,7 +208,8 @@ private:
     int m_res[3] = {0, 0, 0};
     std::vector<uint32_t> m_cellStart, m_cellGroups;
     // Per entry: how far inside its group's boundary every point of the cell projects (the
-    // distance from the projected cell centre to the outline minus the cell's half diagonal),
+    // distance from the projected cell centre to the outline minus the cell's projected half
+    // diagonal, m_projHalf),
     // or -1 where the cell is not wholly inside. A point in a cell with inner >= 0 needs no
     // boundary test, and a kernel disk of radius <= inner needs no coverage test.
     std::vector<float> m_cellInner;
@@ -213,6 +217,11 @@ private:
     // boundary, one bit each: a point in such a sub-cell needs no boundary test either.
     std::vector<uint64_t> m_subIn, m_subOut;
     uint32_t m_sub[3] = {1, 1, 1}, m_subCount = 1;
+    // Per group: how far a cell's and a sub-cell's points project from their centre's projection
+    // onto its plane (the classification's half diagonals). A point d from its cell's centre lies
+    // at least inner + half - d inside the boundary (in a wholly-inside sub-cell, at least
+    // subHalf - d), a sharper bound than the entry's inner alone.
+    std::vector<std::pair<float, float>> m_projHalf;
 
     // All grouped photons in one kd-tree; m_slotGroup[slot] is the group of the photon at that
     // slot (the second layer's search, filtered by the struck groups).

@@ -17,6 +17,7 @@
 #include <cstdlib>
 #include <map>
 #include <memory>
+#include <random>
 #include <string>
 
 using namespace gpm;
@@ -438,6 +439,74 @@ TEST(CausticFlux, BrilliantFloorIntegralKeepsTheFlux) {
     EXPECT_GT(ig / f.groupedFloor, 0.975);
     EXPECT_LT(ig / f.groupedFloor, 1.03);
     EXPECT_GT(ig / (ip * (1 - f.rep.droppedFluxShare)), 0.975);
+    // A floor-only map: its grid's sub-cells skip the axis every group's plane faces, and the
+    // grid still answers exactly what a linear scan over all groups does.
+    const std::array<uint32_t, 3> sub = f.gm.gridSubcells();
+    EXPECT_EQ(sub[1], 1u);
+    EXPECT_EQ(sub[0] * sub[2], 64u);
+    {
+        std::mt19937_64 rng(5);
+        std::uniform_real_distribution<float> ux(rect.x0, rect.x0 + rect.size),
+            uz(rect.z0, rect.z0 + rect.size);
+        std::vector<uint32_t> grid, linear;
+        size_t hits = 0, mismatches = 0;
+        for (int q = 0; q < 4000; ++q) {
+            // Half the points near floor photons (where the groups are), half anywhere.
+            Vec3f p(ux(rng), 0, uz(rng));
+            if (q % 2) {
+                const Photon& ph = t.pass.caustic.photons[rng() % t.pass.caustic.photons.size()];
+                if (onFloor(ph)) p = ph.position + Vec3f(0.003f * float(q % 7), 0, 0);
+            }
+            f.gm.struckGroups(p, Vec3f(0, 1, 0), grid);
+            f.gm.struckGroupsLinear(p, Vec3f(0, 1, 0), linear);
+            mismatches += grid != linear;
+            hits += !grid.empty();
+        }
+        EXPECT_GT(hits, 1000u);
+        EXPECT_EQ(mismatches, 0u); // 1 before contains2d measured its tolerance to the edge
+    }
+    // Traced boundaries (with concave gaps and sliver sectors) against the winding number of
+    // their own outline, at random points of their boxes away from the outline.
+    {
+        std::mt19937_64 rng(6);
+        std::uniform_real_distribution<float> u(0, 1);
+        size_t checked = 0, disagree = 0;
+        const auto& groups = f.gm.groups();
+        for (size_t g = 0; g < groups.size(); g += std::max<size_t>(1, groups.size() / 400)) {
+            const GroupBoundary& b = groups[g].boundary;
+            if (b.kind() != GroupBoundary::Kind::Polygon) continue;
+            const std::vector<Vec2f> loop = b.outline();
+            Vec2f lo(INFINITY, INFINITY), hi(-INFINITY, -INFINITY);
+            for (const Vec2f& v : loop)
+                lo = {std::min(lo.x, v.x), std::min(lo.y, v.y)},
+                hi = {std::max(hi.x, v.x), std::max(hi.y, v.y)};
+            // The test's own tolerance band: eps max(l, 1) / l from an edge of length l.
+            float band = b.tolerance();
+            for (size_t i = 0; i < loop.size(); ++i) {
+                const Vec2f d = loop[(i + 1) % loop.size()] - loop[i];
+                const float l = std::sqrt(dot(d, d));
+                if (l > 0) band = std::max(band, b.tolerance() * std::max(l, 1.0f) / l);
+            }
+            const float away = 1e-4f * std::max(hi.x - lo.x, hi.y - lo.y) + 2 * band;
+            for (int k = 0; k < 200; ++k) {
+                const Vec2f q(lo.x + u(rng) * (hi.x - lo.x), lo.y + u(rng) * (hi.y - lo.y));
+                float best = INFINITY;
+                for (size_t i = 0; i < loop.size(); ++i) {
+                    const Vec2f a = loop[i], d = loop[(i + 1) % loop.size()] - a;
+                    const float t =
+                        dot(d, d) > 0 ? std::clamp(dot(q - a, d) / dot(d, d), 0.0f, 1.0f) : 0.0f;
+                    const Vec2f e = a + d * t - q;
+                    best = std::min(best, dot(e, e));
+                }
+                if (best < away * away) continue;
+                ++checked;
+                const bool c2 = b.contains2d(q), w2 = pointInPolygonWinding(loop, q);
+                disagree += c2 != w2;
+            }
+        }
+        EXPECT_GT(checked, 20000u);
+        EXPECT_EQ(disagree, 0u);
+    }
     // The union's share for the large groups instead of each group's own: the old estimate.
     GroupedPhotonMap gu;
     buildPerGroup(t, f.rep, gu, false);

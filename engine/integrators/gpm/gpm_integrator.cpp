@@ -143,6 +143,10 @@ void reportGrouping(const GroupingReport& r, const GroupedPhotonMap& map, const 
                                 : 0.0,
               "%");
     stats.set("grouping", p + "_grid_cell_size", double(maxComponent(map.gridCellSize())), "");
+    const std::array<uint32_t, 3> sub = map.gridSubcells();
+    stats.set("grouping", p + "_grid_subcells",
+              std::to_string(sub[0]) + "x" + std::to_string(sub[1]) + "x" + std::to_string(sub[2]),
+              "");
     // The LOD curve (figs. 5.5/5.6): one point per round, and the same as CSV text.
     std::ostringstream csv;
     csv << "round,reduced_vertex_pct,valid_photon_pct,groups,valid_groups\n";
