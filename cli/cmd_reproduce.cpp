@@ -339,8 +339,8 @@ int runReproduce(const ReproduceArgs& a) {
         {"sphere_gpm_unmerged", sph, "5.1", "GPM before merging", gpmValid(0.0001f)},
         {"sphere_gpm_15", sph, "5.2", "GPM, valid_fraction 0.2 (the dissertation's 15% stop)",
          gpmValid(0.2f)},
-        {"sphere_gpm_30", sph, "5.3", "GPM, valid_fraction 0.55 (the dissertation's 30% stop)",
-         gpmValid(0.55f)},
+        {"sphere_gpm_30", sph, "5.3", "GPM, valid_fraction 0.87 (the dissertation's 30% stop)",
+         gpmValid(0.87f)}, // 85.3 % valid at 25 % reduced, 88.2 % at 30 % (LOD curve)
         {"sphere_pm", sph, "5.4", "standard photon mapping", photon(IntegratorKind::Pm)},
         {"sphere_gpm", sph, "5.5", "GPM to 90% valid photons (the LOD curve's end)",
          gpmValid(0.9f)},
