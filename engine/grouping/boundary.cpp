@@ -261,13 +261,8 @@ bool GroupBoundary::contains2d(Vec2f q) const {
     // on C's side of the edge; e. no edge (a gap) means outside.
     float r2 = q.x * q.x + q.y * q.y;
     if (r2 <= m_eps * m_eps) return true; // C itself
-    float rel = pseudoAngle(q.x * m_cos0 + q.y * m_sin0, -q.x * m_sin0 + q.y * m_cos0);
-    // The sector: the last vertex with angle <= rel (vertex 0 is at 0 <= rel).
-    const size_t n = m_v.size(), bins = m_bins.size();
-    size_t bin = std::min(size_t(rel * (float(bins) * 0.25f)), bins - 1);
-    size_t i = m_bins[bin];
-    while (i + 1 < n && m_v[i + 1].angle <= rel) ++i;
-    while (i > 0 && m_v[i].angle > rel) --i; // rounding of the bin index
+    // The sector: the last vertex with angle <= q's (vertex 0 is at 0).
+    const size_t n = m_v.size(), i = sectorOf(q);
     const Vec2f a = m_v[i].p(), bb = m_v[i + 1 < n ? i + 1 : 0].p();
     if (!m_v[i].edge) {
         // A gap is outside, except on its two concave edges C-V_i and C-V_i+1 themselves (a

@@ -34,8 +34,8 @@ void loopMoments(const std::vector<Vec2f>& loop, double m[9]) {
 }
 
 // ∫ K(|y - q|, r) dμ(y) for moments m of μ (PhotonGroup::moments order), over a disk holding
-// all of μ: the box, Epanechnikov and Silverman kernels are polynomials in |y - q|². T is double
-// (an area) or Vec3d (RGB power).
+// all of μ: the box, Epanechnikov and Silverman kernels are polynomials in |y - q|² (T: double,
+// an area).
 template <typename T>
 T kernelIntegral(const T* m, Vec2f q, float r2, KernelKind kernel) {
     const double qx = q.x, qy = q.y, qq = qx * qx + qy * qy;
@@ -130,7 +130,7 @@ void GroupedPhotonMap::build(std::span<const Photon> photons, std::span<const Ve
     buildNodes(0, m_nodes.size(), 0);
     buildGrid();
     if (settings.absorbNoise && !m_groups.empty()) absorbNoise(photons, normals, c);
-    buildPowerMoments();
+    buildFlux();
     buildShared();
     // One pattern per kernel: K points of equal kernel mass (radius² by the inverse of the
     // kernel's radial mass CDF, golden-angle steps), so the covered share is a count.
@@ -203,18 +203,15 @@ void GroupedPhotonMap::absorbNoise(std::span<const Photon> photons, std::span<co
     m_photonCount += m_absorbed.size();
 }
 
-void GroupedPhotonMap::buildPowerMoments() {
+void GroupedPhotonMap::buildFlux() {
+    m_density.assign(m_groups.size(), 0.0f);
     tbb::parallel_for(tbb::blocked_range<size_t>(0, m_groups.size(), 64), [&](const auto& r) {
         for (size_t gi = r.begin(); gi != r.end(); ++gi) {
             PhotonGroup& g = m_groups[gi];
-            for (Vec3d& v : g.power) v = Vec3d(0, 0, 0);
-            for (const Photon& ph : g.tree.photons()) {
-                const Vec2f y = g.boundary.plane().project(ph.position);
-                const double x = y.x, z = y.y, q = x * x + z * z;
-                const double f[9] = {1, x, z, x * x, x * z, z * z, q * x, q * z, q * q};
-                const Vec3d P(ph.relativePower());
-                for (int i = 0; i < 9; ++i) g.power[i] += P * f[i];
-            }
+            g.flux = Vec3d(0, 0, 0);
+            for (const Photon& ph : g.tree.photons()) g.flux += Vec3d(ph.relativePower());
+            const double area = std::max(g.moments[0], 1e-12 * double(g.radius) * double(g.radius) + 1e-30);
+            m_density[gi] = float((g.flux.x + g.flux.y + g.flux.z) / (3.0 * area));
         }
     });
 }
@@ -490,7 +487,7 @@ bool GroupedPhotonMap::cellOf(const Vec3f& p, uint32_t& cell, uint32_t* sub) con
 
 void GroupedPhotonMap::buildGrid() {
     m_cellStart.clear(), m_cellGroups.clear(), m_cellInner.clear(), m_hdr.clear();
-    m_subIn.clear(), m_subOut.clear(), m_density.clear(), m_projHalf.clear();
+    m_subIn.clear(), m_subOut.clear(), m_density.clear();
     if (m_groups.empty()) return;
     // Each group's box: its boundary outline lifted to 3-D, grown by the plane tolerance and
     // by a margin covering the boundary test's own tolerances, then clipped to the sphere's box.
@@ -524,19 +521,6 @@ void GroupedPhotonMap::buildGrid() {
                     g.boxMax,   m_settings.planeTolerance * g.radius,
                     g.center,   dot(g.boundary.plane().origin, g.normal),
                     g.normal,   uint32_t(g.tree.size())};
-    }
-    m_density.assign(m_groups.size(), 0.0f);
-    for (size_t i = 0; i < m_groups.size(); ++i) {
-        const PhotonGroup& g = m_groups[i];
-        std::vector<Vec2f> loop = g.boundary.outline();
-        double area = 0, flux = 0;
-        for (size_t k = 0; k < loop.size(); ++k) area += double(cross(loop[k], loop[(k + 1) % loop.size()]));
-        for (const Photon& ph : g.tree.photons()) {
-            Vec3f pw = ph.relativePower();
-            flux += double(pw.x + pw.y + pw.z) / 3.0;
-        }
-        area = std::max(std::abs(area) * 0.5, 1e-12 * double(g.radius) * double(g.radius) + 1e-30);
-        m_density[i] = float(flux / area);
     }
     Vec3f ext = hi - lo;
     float big = std::max(maxComponent(ext), 1e-6f);
@@ -626,7 +610,6 @@ void GroupedPhotonMap::buildGrid() {
                         cellSize.z / float(m_sub[2]));
     const float subHalfDiag = 0.5f * length(subSize);
     m_subIn.assign(m_cellGroups.size(), 0), m_subOut.assign(m_cellGroups.size(), 0);
-    m_projHalf.assign(m_groups.size(), {halfDiag, subHalfDiag});
     tbb::parallel_for(tbb::blocked_range<uint32_t>(0, uint32_t(m_groups.size()), 8),
                       [&](const auto& r) {
         for (uint32_t gi = r.begin(); gi != r.end(); ++gi) {
@@ -660,7 +643,6 @@ void GroupedPhotonMap::buildGrid() {
             };
             const float cellHalf = std::min(halfDiag, projectedHalf(cellSize));
             const float subHalf = std::min(subHalfDiag, projectedHalf(subSize));
-            m_projHalf[gi] = {cellHalf, subHalf};
             std::vector<uint32_t> near;
             forCells(g, [&](size_t c) {
                 uint32_t x = uint32_t(c % size_t(m_res[0]));
@@ -748,18 +730,6 @@ void GroupedPhotonMap::struckGroups(const Vec3f& p, const Vec3f& n, std::vector<
     uint32_t sub = 0;
     if (!m_cellStart.empty() && cellOf(p, cell, &sub)) {
         const uint64_t bit = uint64_t(1) << sub;
-        // p's distances to its cell's and sub-cell's centres sharpen the entries' inner bounds.
-        const uint32_t rx = uint32_t(m_res[0]), ry = uint32_t(m_res[1]);
-        const uint32_t ci[3] = {cell % rx, (cell / rx) % ry, cell / (rx * ry)};
-        const uint32_t si[3] = {sub % m_sub[0], (sub / m_sub[0]) % m_sub[1],
-                                sub / (m_sub[0] * m_sub[1])};
-        Vec3f cellC, subC;
-        for (int a = 0; a < 3; ++a) {
-            const float size = m_gridInv[a] > 0 ? 1 / m_gridInv[a] : 0;
-            cellC[a] = m_gridMin[a] + (float(ci[a]) + 0.5f) * size;
-            subC[a] = m_gridMin[a] + (float(ci[a]) + (float(si[a]) + 0.5f) / float(m_sub[a])) * size;
-        }
-        const float toCell = length(p - cellC), toSub = length(p - subC);
         for (uint32_t e = m_cellStart[cell]; e < m_cellStart[cell + 1]; ++e) {
             uint32_t gi = m_cellGroups[e];
             const GroupHeader& g = m_hdr[gi];
@@ -770,17 +740,10 @@ void GroupedPhotonMap::struckGroups(const Vec3f& p, const Vec3f& n, std::vector<
             const float in = m_cellInner[e];
             // An "across" entry whose sub-cell holding p is wholly outside: never struck here.
             if (in < 0 && (m_subOut[e] & bit)) continue;
-            const bool subInside = in < 0 && (m_subIn[e] & bit);
-            if (accepts(gi, p, n, &tally, in >= 0 || subInside)) { // ascending lists
+            if (accepts(gi, p, n, &tally, in >= 0 || (m_subIn[e] & bit))) { // ascending lists
                 out.push_back(gi);
-                // A lower bound on p's distance to the boundary (-1: unknown).
-                const std::pair<float, float> half = m_projHalf[gi];
-                const float innerP = in >= 0      ? in + std::max(0.0f, half.first - toCell)
-                                     : subInside ? std::max(0.0f, half.second - toSub)
-                                                 : -1.0f;
-                if (inners) inners->push_back(innerP);
-                if (innerP > inner || innerG == UINT32_MAX)
-                    inner = std::max(inner, innerP), innerG = gi;
+                if (inners) inners->push_back(in);
+                if (in > inner || innerG == UINT32_MAX) inner = std::max(inner, in), innerG = gi;
             }
         }
     }
@@ -942,21 +905,23 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
         const uint32_t g = q.struck[si];
         if (m_hdr[g].photons > k) continue;
         const PhotonGroup& grp = m_groups[g];
-        const Vec2f qp = grp.boundary.plane().project(p);
-        const float reach = std::sqrt(dot(qp, qp)) + grp.outlineReach;
-        const float r2 = reach * reach * (1 + 1e-4f);
-        if (!(r2 > 0)) continue;
-        if (!capped && grp.moments[0] > 0) {
-            // The box kernel over a disk holding the whole group: its flux over its area, flat.
-            // A smooth kernel weighs the hull's corner photons least (they lie farthest from
-            // every q inside), and the group kept only 75-87 % of its flux (docs/gpm.md, 8).
-            const float c = groupCoverage(g, p, n, r2, KernelKind::Box, -1, true);
-            note(c, true);
-            const Vec3d sum =
-                kernelIntegral(grp.power, qp, r2, KernelKind::Box) * (1.0 / double(c));
-            out.summed += Vec3f(sum);
+        const bool flat = !capped && grp.moments[0] > 0;
+        // The disk holding the whole group: the weights' disk, and the estimate's radius (stats,
+        // pixel reuse) when no large group set one.
+        float r2 = 0;
+        if (!flat || large.empty()) {
+            const Vec2f qp = grp.boundary.plane().project(p);
+            const float reach = std::sqrt(dot(qp, qp)) + grp.outlineReach;
+            r2 = reach * reach * (1 + 1e-4f);
+        }
+        if (flat) {
+            // The group's flux over its area (the box kernel over that disk). A smooth kernel
+            // weighs the hull's corner photons least (they lie farthest from every q inside),
+            // and the group kept only 75-87 % of its flux (docs/gpm.md, 8).
+            note(1.0f, true);
+            out.summed += Vec3f(grp.flux * (1.0 / grp.moments[0]));
             out.summedPhotons += m_hdr[g].photons;
-        } else {
+        } else if (r2 > 0) {
             const float c = groupCoverage(g, p, n, r2, kernel, innerOf(si));
             note(c);
             for (const Photon& ph : grp.tree.photons()) {
@@ -986,7 +951,7 @@ size_t GroupedPhotonMap::memoryBytes() const {
                m_shared.bytes() + m_slotGroup.capacity() * 4 +
                m_hdr.capacity() * sizeof(GroupHeader) +
                (m_cellStart.capacity() + m_cellGroups.capacity() + m_cellInner.capacity()) * 4 +
-               (m_subIn.capacity() + m_subOut.capacity()) * 8 + m_projHalf.capacity() * 8;
+               (m_subIn.capacity() + m_subOut.capacity()) * 8;
     for (auto& g : m_groups) b += g.tree.bytes() + g.boundary.memoryBytes();
     return b;
 }

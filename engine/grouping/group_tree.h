@@ -11,10 +11,10 @@
 #include <algorithm>
 #include <tbb/enumerable_thread_specific.h>
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <span>
-#include <array>
 #include <vector>
 
 namespace gpm {
@@ -60,9 +60,9 @@ struct PhotonGroup {
     // ∫|y|⁴; and the largest distance of an outline vertex from C.
     double moments[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
     float outlineReach = 0;
-    // The same moments of its photons' relative power (RGB; absorbed noise included), so a
-    // small group's whole kernel sum is O(1): Σ P, Σ P x, ..., Σ P |y|⁴.
-    Vec3d power[9];
+    // Its photons' relative power summed (RGB; absorbed noise included): a small group's flat
+    // estimate is flux / moments[0].
+    Vec3d flux{0, 0, 0};
 };
 
 // Per-query work, summed over all queries. Each thread counts into its own block (shared atomics
@@ -177,8 +177,8 @@ private:
         uint32_t photons;
     };
     std::vector<GroupHeader> m_hdr;
-    std::vector<float> m_density; // flux / boundary area per group (region weights)
-    void buildPowerMoments();     // PhotonGroup::power, after absorbNoise
+    std::vector<float> m_density; // grey flux / boundary area per group (region weights)
+    void buildFlux();             // PhotonGroup::flux and m_density, after absorbNoise
     void absorbNoise(std::span<const Photon> photons, std::span<const Vec3f> normals,
                      const Clustering& c);
     std::vector<uint32_t> m_absorbed;
@@ -209,7 +209,7 @@ private:
     std::vector<uint32_t> m_cellStart, m_cellGroups;
     // Per entry: how far inside its group's boundary every point of the cell projects (the
     // distance from the projected cell centre to the outline minus the cell's projected half
-    // diagonal, m_projHalf),
+    // diagonal),
     // or -1 where the cell is not wholly inside. A point in a cell with inner >= 0 needs no
     // boundary test, and a kernel disk of radius <= inner needs no coverage test.
     std::vector<float> m_cellInner;
@@ -217,11 +217,6 @@ private:
     // boundary, one bit each: a point in such a sub-cell needs no boundary test either.
     std::vector<uint64_t> m_subIn, m_subOut;
     uint32_t m_sub[3] = {1, 1, 1}, m_subCount = 1;
-    // Per group: how far a cell's and a sub-cell's points project from their centre's projection
-    // onto its plane (the classification's half diagonals). A point d from its cell's centre lies
-    // at least inner + half - d inside the boundary (in a wholly-inside sub-cell, at least
-    // subHalf - d), a sharper bound than the entry's inner alone.
-    std::vector<std::pair<float, float>> m_projHalf;
 
     // All grouped photons in one kd-tree; m_slotGroup[slot] is the group of the photon at that
     // slot (the second layer's search, filtered by the struck groups).
