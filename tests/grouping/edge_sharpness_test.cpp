@@ -25,7 +25,7 @@ namespace {
 
 // The full-size brilliant at 2 spp with 50k caustic photons and no global map (the caustic
 // layer does not read it), its square area light `lightSize` wide.
-SceneDesc brilliant(IntegratorKind k, float lightSize) {
+SceneDesc brilliant(IntegratorKind k, float lightSize, uint32_t caustic = 50000) {
     SceneParseResult r =
         parseSceneFile(std::string(GPM_SOURCE_DIR) + "/scenes/dissertation/fig5_9_brilliant.yaml");
     EXPECT_TRUE(r.ok());
@@ -34,7 +34,7 @@ SceneDesc brilliant(IntegratorKind k, float lightSize) {
     d.render.integrator = k;
     d.render.spp = 2;
     d.render.seed = 1;
-    d.render.photons.caustic = 50000;
+    d.render.photons.caustic = caustic;
     d.render.photons.global = 0;
     d.render.aovs = {Aov::Caustic};
     for (LightDesc& l : d.lights)
@@ -45,10 +45,10 @@ SceneDesc brilliant(IntegratorKind k, float lightSize) {
 struct Edges {
     EdgeNormalWidth pm, gpm;
 };
-Edges measure(float lightSize) {
-    SceneDesc pmDesc = brilliant(IntegratorKind::Pm, lightSize);
+Edges measure(float lightSize, uint32_t caustic = 50000) {
+    SceneDesc pmDesc = brilliant(IntegratorKind::Pm, lightSize, caustic);
     RenderResult pm = render(pmDesc);
-    RenderResult gpm = render(brilliant(IntegratorKind::Gpm, lightSize));
+    RenderResult gpm = render(brilliant(IntegratorKind::Gpm, lightSize, caustic));
     auto region = floorCausticRegion(pm.image, pmDesc, 3);
     EXPECT_TRUE(region.has_value());
     if (!region) return {};
@@ -86,6 +86,11 @@ TEST(EdgeSharpness, GpmNarrowerThanPmWhereTheKnnRadiusExceedsThePenumbra) {
     Edges big = measure(0.25f);
     EXPECT_GT(big.gpm.median, small.gpm.median + margin(big.gpm, small.gpm));
     EXPECT_GT(big.gpm.median, 1.5 * small.gpm.median);
+    // The scene's own light at 20k photons, where PM's 50-nearest radius (~18 px median) is
+    // wider than the penumbra: the criterion, on the round brilliant as it is. Measured
+    // here: PM 5.75 ± 0.29 px, GPM 4.40 ± 0.39 px (two combined standard errors: 0.98 px).
+    Edges own = measure(0.25f, 20000);
+    EXPECT_LT(own.gpm.median + margin(own.gpm, own.pm), own.pm.median);
 }
 
 // Manual experiment (not in the suite; --gtest_also_run_disabled_tests
