@@ -215,7 +215,13 @@ GroupBoundary GroupBoundary::build(std::span<const Vec3f> points, const Vec3f& n
         if (i > 0 && v.angle < 1e-6f) pa = 0; // a vertex at V1's own angle
         v.angle = i == 0 ? 0.0f : std::max(pa, b.m_v[i - 1].angle);
     }
-    // About two bins per vertex (a power of two, at most 4096).
+    // About two bins per vertex (a power of two, at most 4096); none for a short loop, whose
+    // sector lookup starts where a uniform spread of angles would put it (the bins' array was a
+    // second cache miss per test, and most groups have a few dozen vertices).
+    if (b.m_v.size() <= kDirectSectors) {
+        b.m_kind = Kind::Polygon;
+        return b;
+    }
     size_t bins = 1;
     while (bins < 2 * b.m_v.size() && bins < 4096) bins *= 2;
     b.m_bins.resize(bins);
@@ -233,7 +239,8 @@ GroupBoundary GroupBoundary::build(std::span<const Vec3f> points, const Vec3f& n
 size_t GroupBoundary::sectorOf(Vec2f q) const {
     const float rel = pseudoAngle(q.x * m_cos0 + q.y * m_sin0, -q.x * m_sin0 + q.y * m_cos0);
     const size_t n = m_v.size(), bins = m_bins.size();
-    size_t i = m_bins[std::min(size_t(rel * (float(bins) * 0.25f)), bins - 1)];
+    size_t i = bins ? m_bins[std::min(size_t(rel * (float(bins) * 0.25f)), bins - 1)]
+                    : std::min(size_t(rel * (float(n) * 0.25f)), n - 1);
     while (i + 1 < n && m_v[i + 1].angle <= rel) ++i;
     while (i > 0 && m_v[i].angle > rel) --i; // rounding of the bin index
     return i;
@@ -356,27 +363,31 @@ struct EdgeMass {
     double massMinusAngle = 0;
     int crossing = 0;
 };
-EdgeMass edgeMass(Vec2f a, Vec2f b, const GroupBoundary::RadialPoly& k) {
+EdgeMass edgeMass(Vec2f a, Vec2f b, const GroupBoundary::RadialPoly& k, bool wantCrossing) {
     EdgeMass m;
-    // The winding number's crossing (half-open rule, so a vertex on the ray counts once).
-    if ((a.y <= 0) != (b.y <= 0)) {
-        const double t = double(a.y) / (double(a.y) - double(b.y));
-        if (double(a.x) + t * (double(b.x) - double(a.x)) > 0) m.crossing = b.y > a.y ? 1 : -1;
+    const double ax = a.x, ay = a.y, bx = b.x, by = b.y;
+    // The winding number's crossing (half-open rule, so a vertex on the ray counts once). The
+    // crossing's x, times (ay - by), is ay bx - ax by: its sign needs no division.
+    if (wantCrossing && (ay <= 0) != (by <= 0)) {
+        const double xd = ay * bx - ax * by;
+        if ((ay > by) ? xd > 0 : xd < 0) m.crossing = by > ay ? 1 : -1;
     }
-    const Vec2f d = b - a;
-    const double L2 = double(d.x) * d.x + double(d.y) * d.y;
+    const double dx = bx - ax, dy = by - ay;
+    const double L2 = dx * dx + dy * dy;
     if (!(L2 > 0)) return m;
-    // Distance from the centre to the segment: an edge clear of the unit disk adds its angle only.
-    const double t = std::clamp(-(double(a.x) * d.x + double(a.y) * d.y) / L2, 0.0, 1.0);
-    const double px = a.x + t * d.x, py = a.y + t * d.y;
-    if (px * px + py * py >= 1.0) return m;
-    const double L = std::sqrt(L2), ex = d.x / L, ey = d.y / L;
+    // Distance from the centre to the segment: an edge clear of the unit disk adds its angle
+    // only. Tested without a division: the nearest point is a (a·d >= 0), b (-a·d >= |d|²) or the
+    // foot of the perpendicular, at distance² |a|² - (a·d)² / |d|².
+    const double ad = ax * dx + ay * dy, aa = ax * ax + ay * ay;
+    if (ad >= 0 ? aa >= 1.0 : (-ad >= L2 ? bx * bx + by * by >= 1.0 : aa * L2 - ad * ad >= L2))
+        return m;
+    const double invL = 1.0 / std::sqrt(L2), L = L2 * invL, ex = dx * invL, ey = dy * invL;
     // Along the edge's line: s from the foot of the perpendicular, h the signed distance (h > 0
     // when the triangle (0, a, b) is counter-clockwise). Over a sector the kernel's mass is
     // (1/2π) ∫ P(ρmax²) dθ with P(X) = ∫_0^X Q; inside the disk ρ² = h² + s² and dθ = h ds / ρ²,
     // so the edge adds h ∫ R(h² + s²) ds with R(X) = P(X) / X = c0 + c1 X / 2 + c2 X² / 3.
-    const double sa = a.x * ex + a.y * ey, sb = sa + L;
-    const double h = a.x * ey - a.y * ex;
+    const double sa = ax * ex + ay * ey, sb = sa + L;
+    const double h = ax * ey - ay * ex;
     const double w = std::sqrt(std::max(0.0, 1.0 - h * h));
     const double s1 = std::max(sa, -w), s2 = std::min(sb, w);
     const double h2 = h * h, r0 = k.c0, r1 = k.c1 / 2, r2 = k.c2 / 3;
@@ -393,13 +404,14 @@ EdgeMass edgeMass(Vec2f a, Vec2f b, const GroupBoundary::RadialPoly& k) {
 }
 } // namespace
 
-double GroupBoundary::kernelMass2d(Vec2f q, float r, const RadialPoly& k) const {
+double GroupBoundary::kernelMass2d(Vec2f q, float r, const RadialPoly& k, bool qInside) const {
     if (m_kind == Kind::Empty || !(r > 0)) return 0.0;
     const float inv = 1.0f / r;
     double sum = 0;
     int winding = 0;
+    bool crossings = !qInside; // else the winding number is known: 1
     auto edge = [&](Vec2f a, Vec2f b) {
-        EdgeMass e = edgeMass((a - q) * inv, (b - q) * inv, k);
+        EdgeMass e = edgeMass((a - q) * inv, (b - q) * inv, k, crossings);
         sum += e.massMinusAngle;
         winding += e.crossing;
     };
@@ -427,6 +439,8 @@ double GroupBoundary::kernelMass2d(Vec2f q, float r, const RadialPoly& k) const 
             const Vec2f hi(d.x * cosA - d.y * sinA, d.x * sinA + d.y * cosA);
             s0 = sectorOf(lo), s1 = sectorOf(hi);
             cull = (s1 + n - s0) % n + 3 < n; // else nearly every sector: the whole loop
+            // Culled, the winding number comes from the sector test at q, not the crossings.
+            if (cull) crossings = false;
         }
         if (!cull) {
             for (size_t i = 0; i < n; ++i) sector(i);
@@ -436,14 +450,17 @@ double GroupBoundary::kernelMass2d(Vec2f q, float r, const RadialPoly& k) const 
                 sector(i);
                 if (i == i1) break;
             }
-            const size_t iq = sectorOf(q);
-            const Vec2f a = m_v[iq].p(), b = m_v[iq + 1 < n ? iq + 1 : 0].p();
-            winding = m_v[iq].edge && cross(b - a, q - a) >= 0 ? 1 : 0;
+            if (!qInside) {
+                const size_t iq = sectorOf(q);
+                const Vec2f a = m_v[iq].p(), b = m_v[iq + 1 < n ? iq + 1 : 0].p();
+                winding = m_v[iq].edge && cross(b - a, q - a) >= 0 ? 1 : 0;
+            }
         }
     } else {
         const std::vector<Vec2f> loop = outline();
         for (size_t i = 0; i < loop.size(); ++i) edge(loop[i], loop[(i + 1) % loop.size()]);
     }
+    if (qInside) winding = 1;
     // Every edge's angle sums to 2π × the winding number; the crossing ones were replaced above.
     const double mass = (2 * kPi * double(winding) + sum) / (2 * kPi);
     return std::clamp(mass, 0.0, 1.0);

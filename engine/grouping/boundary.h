@@ -55,7 +55,9 @@ public:
     struct RadialPoly {
         double c0 = 1, c1 = 0, c2 = 0;
     };
-    double kernelMass2d(Vec2f q, float r, const RadialPoly& k) const;
+    // qInside: the caller knows q lies inside the outline's loop (not merely within contains2d's
+    // tolerance of it): the winding number is then 1 and no edge needs the crossing test.
+    double kernelMass2d(Vec2f q, float r, const RadialPoly& k, bool qInside = false) const;
 
     Kind kind() const { return m_kind; }
     const BoundaryPlane& plane() const { return m_plane; }
@@ -88,7 +90,10 @@ private:
     };
     std::vector<Vert> m_v;
     // Sector lookup: bin b of [0, 4) (m_bins.size() bins) holds the last vertex whose angle is at
-    // most the bin's start; a query walks forward from there (about one step).
+    // most the bin's start; a query walks forward from there (about one step). Loops of at most
+    // kDirectSectors vertices have no bins: the walk starts at the vertex a uniform spread of
+    // angles would put there.
+    static constexpr size_t kDirectSectors = 32;
     std::vector<uint32_t> m_bins;
     float m_angle0 = 0;           // absolute polar angle of V1
     float m_cos0 = 1, m_sin0 = 0; // its cosine and sine: rotating by -angle0 puts V1 at angle 0

@@ -36,8 +36,7 @@ void loopMoments(const std::vector<Vec2f>& loop, double m[9]) {
 // ∫ K(|y - q|, r) dμ(y) for moments m of μ (PhotonGroup::moments order), over a disk holding
 // all of μ: the box, Epanechnikov and Silverman kernels are polynomials in |y - q|² (T: double,
 // an area).
-template <typename T>
-T kernelIntegral(const T* m, Vec2f q, float r2, KernelKind kernel) {
+template <typename T> T kernelIntegral(const T* m, Vec2f q, float r2, KernelKind kernel) {
     const double qx = q.x, qy = q.y, qq = qx * qx + qy * qy;
     const T A = m[0], qS1 = m[1] * qx + m[2] * qy, S2 = m[3] + m[5];
     const T I2 = S2 - qS1 * 2.0 + A * qq;
@@ -210,7 +209,8 @@ void GroupedPhotonMap::buildFlux() {
             PhotonGroup& g = m_groups[gi];
             g.flux = Vec3d(0, 0, 0);
             for (const Photon& ph : g.tree.photons()) g.flux += Vec3d(ph.relativePower());
-            const double area = std::max(g.moments[0], 1e-12 * double(g.radius) * double(g.radius) + 1e-30);
+            const double area =
+                std::max(g.moments[0], 1e-12 * double(g.radius) * double(g.radius) + 1e-30);
             m_density[gi] = float((g.flux.x + g.flux.y + g.flux.z) / (3.0 * area));
         }
     });
@@ -307,8 +307,7 @@ void GroupedPhotonMap::struckGroupsTree(const Vec3f& p, const Vec3f& n,
         const Node& nd = m_nodes[mid];
         ++visited;
         // The first-layer test (centre within the largest radius) is implied by the sphere test.
-        if (lengthSquared(p - nd.p) <= nd.radius * nd.radius &&
-            accepts(nd.group, p, n, &tally))
+        if (lengthSquared(p - nd.p) <= nd.radius * nd.radius && accepts(nd.group, p, n, &tally))
             out.push_back(nd.group);
         if (nd.axis == 3) continue;
         float d = p[nd.axis] - nd.p[nd.axis];
@@ -379,8 +378,7 @@ const LastQuery& queryAt(const GroupedPhotonMap& map, const Vec3f& p, const Vec3
     }
     return last;
 }
-const std::vector<uint32_t>& struckAt(const GroupedPhotonMap& map, const Vec3f& p,
-                                      const Vec3f& n) {
+const std::vector<uint32_t>& struckAt(const GroupedPhotonMap& map, const Vec3f& p, const Vec3f& n) {
     return queryAt(map, p, n).struck;
 }
 } // namespace
@@ -407,12 +405,14 @@ size_t GroupedPhotonMap::gatherFrom(std::span<const uint32_t> groups, const Vec3
     // Few photons in the struck groups: their own trees are cheaper (the filtered search would
     // not fill its heap and could not prune).
     size_t held = 0;
-    float reach2 = 0; // every struck photon lies within this of p (sphere bound): a safe cap
+    // Every struck photon lies within this of p (sphere bound): a safe cap. (a + b)² <= 2a² + 2b²
+    // spares two square roots per group; the cap only bounds a search that finds fewer than k.
+    float reach2 = 0;
     for (uint32_t g : groups) {
         held += m_hdr[g].photons;
-        float d = length(p - m_hdr[g].center) + std::sqrt(m_hdr[g].radius2);
-        reach2 = std::max(reach2, d * d * (1 + 1e-5f));
+        reach2 = std::max(reach2, lengthSquared(p - m_hdr[g].center) + m_hdr[g].radius2);
     }
+    reach2 *= 2 * (1 + 1e-5f);
     if (groups.size() == 1 && held > 4 * size_t(k)) {
         // One large group (common once the small groups are estimated apart): its own tree,
         // with the search-radius hint like the shared search.
@@ -424,7 +424,9 @@ size_t GroupedPhotonMap::gatherFrom(std::span<const uint32_t> groups, const Vec3
         for (const PhotonNeighbor& x : nb) out.push_back({base + x.slot, x.d2, groups[0]});
         return out.size();
     }
-    if (held <= 4 * size_t(k) || groups.size() == 1)
+    bool shared = true; // every struck group is in the shared tree
+    for (uint32_t g : groups) shared &= inShared(g);
+    if (held <= 4 * size_t(k) || groups.size() == 1 || !shared)
         return gatherFromGroupTrees(groups, p, k, maxDist2, out);
     if (mark.size() < m_groups.size()) mark.assign(m_groups.size(), 0);
     if (++stamp == 0) std::fill(mark.begin(), mark.end(), 0), stamp = 1;
@@ -444,11 +446,13 @@ size_t GroupedPhotonMap::gatherFrom(std::span<const uint32_t> groups, const Vec3
 
 void GroupedPhotonMap::buildShared() {
     // Tag each photon with its group through the index field during the build, then restore it.
+    // Groups of at most sharedMinPhotons photons stay out: the render path estimates them alone
+    // (flat) and never searches them, and on the brilliant their photons were 30 % of what the
+    // filtered search had to step over near a query.
     std::vector<Photon> all;
-    all.reserve(m_photonCount);
     std::vector<uint32_t> index, group;
-    index.reserve(m_photonCount), group.reserve(m_photonCount);
-    for (uint32_t g = 0; g < m_groups.size(); ++g)
+    for (uint32_t g = 0; g < m_groups.size(); ++g) {
+        if (!inShared(g)) continue;
         for (const Photon& ph : m_groups[g].tree.photons()) {
             Photon t = ph;
             index.push_back(t.index);
@@ -456,6 +460,7 @@ void GroupedPhotonMap::buildShared() {
             t.index = uint32_t(all.size());
             all.push_back(t);
         }
+    }
     m_shared.build(std::move(all));
     std::vector<Photon>& ph = const_cast<std::vector<Photon>&>(m_shared.photons());
     m_slotGroup.resize(ph.size());
@@ -517,10 +522,10 @@ void GroupedPhotonMap::buildGrid() {
     m_hdr.resize(m_groups.size());
     for (size_t i = 0; i < m_groups.size(); ++i) {
         const PhotonGroup& g = m_groups[i];
-        m_hdr[i] = {g.boxMin,   g.radius * g.radius,
-                    g.boxMax,   m_settings.planeTolerance * g.radius,
-                    g.center,   dot(g.boundary.plane().origin, g.normal),
-                    g.normal,   uint32_t(g.tree.size())};
+        m_hdr[i] = {g.boxMin, g.radius * g.radius,
+                    g.boxMax, m_settings.planeTolerance * g.radius,
+                    g.center, dot(g.boundary.plane().origin, g.normal),
+                    g.normal, uint32_t(g.tree.size())};
     }
     Vec3f ext = hi - lo;
     float big = std::max(maxComponent(ext), 1e-6f);
@@ -610,94 +615,96 @@ void GroupedPhotonMap::buildGrid() {
                         cellSize.z / float(m_sub[2]));
     const float subHalfDiag = 0.5f * length(subSize);
     m_subIn.assign(m_cellGroups.size(), 0), m_subOut.assign(m_cellGroups.size(), 0);
-    tbb::parallel_for(tbb::blocked_range<uint32_t>(0, uint32_t(m_groups.size()), 8),
-                      [&](const auto& r) {
-        for (uint32_t gi = r.begin(); gi != r.end(); ++gi) {
-            const PhotonGroup& g = m_groups[gi];
-            if (g.boundary.kind() == GroupBoundary::Kind::Empty) continue;
-            const std::vector<Vec2f> loop = g.boundary.outline();
-            if (loop.size() < 3) continue;
-            const BoundaryPlane& pl = g.boundary.plane();
-            const float eps = g.boundary.tolerance();
-            float edgeTol = eps, reach = 0;
-            for (size_t i = 0; i < loop.size(); ++i) {
-                Vec2f e = loop[(i + 1) % loop.size()] - loop[i];
-                float el = std::sqrt(dot(e, e));
-                if (el > 0) edgeTol = std::max(edgeTol, eps * std::max(el, 1.0f) / el);
-                reach = std::max(reach, std::sqrt(dot(loop[i], loop[i])));
+    tbb::parallel_for(
+        tbb::blocked_range<uint32_t>(0, uint32_t(m_groups.size()), 8), [&](const auto& r) {
+            for (uint32_t gi = r.begin(); gi != r.end(); ++gi) {
+                const PhotonGroup& g = m_groups[gi];
+                if (g.boundary.kind() == GroupBoundary::Kind::Empty) continue;
+                const std::vector<Vec2f> loop = g.boundary.outline();
+                if (loop.size() < 3) continue;
+                const BoundaryPlane& pl = g.boundary.plane();
+                const float eps = g.boundary.tolerance();
+                float edgeTol = eps, reach = 0;
+                for (size_t i = 0; i < loop.size(); ++i) {
+                    Vec2f e = loop[(i + 1) % loop.size()] - loop[i];
+                    float el = std::sqrt(dot(e, e));
+                    if (el > 0) edgeTol = std::max(edgeTol, eps * std::max(el, 1.0f) / el);
+                    reach = std::max(reach, std::sqrt(dot(loop[i], loop[i])));
+                }
+                const float margin =
+                    4 * std::max(edgeTol, 1e-5f * reach + eps) + 1e-5f * (halfDiag + reach);
+                // How far a cell's (sub-cell's) points project from its centre's projection onto
+                // the group's plane: the largest projected corner offset (a floor's cells project
+                // to their x-z square, whatever their height).
+                auto projectedHalf = [&](const Vec3f& size) {
+                    float m2 = 0;
+                    for (int k = 0; k < 8; ++k) {
+                        const Vec3f d((k & 1 ? 0.5f : -0.5f) * size.x,
+                                      (k & 2 ? 0.5f : -0.5f) * size.y,
+                                      (k & 4 ? 0.5f : -0.5f) * size.z);
+                        const float dn = dot(d, pl.n);
+                        m2 = std::max(m2, dot(d, d) - dn * dn);
+                    }
+                    return std::sqrt(std::max(m2, 0.0f)) * (1 + 1e-5f);
+                };
+                const float cellHalf = std::min(halfDiag, projectedHalf(cellSize));
+                const float subHalf = std::min(subHalfDiag, projectedHalf(subSize));
+                std::vector<uint32_t> near;
+                forCells(g, [&](size_t c) {
+                    uint32_t x = uint32_t(c % size_t(m_res[0]));
+                    uint32_t y = uint32_t((c / size_t(m_res[0])) % size_t(m_res[1]));
+                    uint32_t z = uint32_t(c / (size_t(m_res[0]) * size_t(m_res[1])));
+                    Vec3f cmin = lo + Vec3f(float(x) * cellSize.x, float(y) * cellSize.y,
+                                            float(z) * cellSize.z);
+                    Vec2f q = pl.project(cmin + cellSize * 0.5f);
+                    // Distance to the outline, and the edges that come near the cell's disk.
+                    near.clear();
+                    double best2 = INFINITY;
+                    const double reach2 = double(cellHalf + margin) * double(cellHalf + margin);
+                    for (uint32_t i = 0; i < loop.size(); ++i) {
+                        double d2 = segmentDistance2(loop[i], loop[(i + 1) % loop.size()], q);
+                        best2 = std::min(best2, d2);
+                        if (d2 <= reach2) near.push_back(i);
+                    }
+                    float dist = float(std::sqrt(best2));
+                    bool in = g.boundary.contains2d(q);
+                    float cls = -1.0f;
+                    if (in && dist - cellHalf - margin >= 0)
+                        cls = dist - cellHalf - margin;
+                    else if (!in && dist > cellHalf + margin)
+                        cls = kOutside;
+                    auto first = m_cellGroups.begin() + m_cellStart[c];
+                    auto last = m_cellGroups.begin() + m_cellStart[c + 1];
+                    auto it = std::lower_bound(first, last, gi);
+                    if (it == last || *it != gi) return;
+                    const size_t entry = size_t(it - m_cellGroups.begin());
+                    m_cellInner[entry] = cls;
+                    if (cls != -1.0f) return;
+                    // Across: classify the sub-cells the same way, against the near edges only (an
+                    // edge farther than the cell's disk is farther than any sub-cell's).
+                    uint64_t subIn = 0, subOut = 0;
+                    for (uint32_t k = 0; k < m_subCount; ++k) {
+                        uint32_t sx = k % m_sub[0], sy = (k / m_sub[0]) % m_sub[1],
+                                 sz = k / (m_sub[0] * m_sub[1]);
+                        Vec3f sc = cmin + Vec3f((float(sx) + 0.5f) * subSize.x,
+                                                (float(sy) + 0.5f) * subSize.y,
+                                                (float(sz) + 0.5f) * subSize.z);
+                        Vec2f qs = pl.project(sc);
+                        double b2 = INFINITY;
+                        for (uint32_t i : near)
+                            b2 = std::min(
+                                b2, segmentDistance2(loop[i], loop[(i + 1) % loop.size()], qs));
+                        float ds = float(std::sqrt(b2));
+                        bool ins = g.boundary.contains2d(qs);
+                        if (ins && ds - subHalf - margin >= 0)
+                            subIn |= uint64_t(1) << k;
+                        else if (!ins && ds > subHalf + margin)
+                            subOut |= uint64_t(1) << k;
+                    }
+                    m_subIn[entry] = subIn, m_subOut[entry] = subOut;
+                });
             }
-            const float margin =
-                4 * std::max(edgeTol, 1e-5f * reach + eps) + 1e-5f * (halfDiag + reach);
-            // How far a cell's (sub-cell's) points project from its centre's projection onto
-            // the group's plane: the largest projected corner offset (a floor's cells project
-            // to their x-z square, whatever their height).
-            auto projectedHalf = [&](const Vec3f& size) {
-                float m2 = 0;
-                for (int k = 0; k < 8; ++k) {
-                    const Vec3f d((k & 1 ? 0.5f : -0.5f) * size.x, (k & 2 ? 0.5f : -0.5f) * size.y,
-                                  (k & 4 ? 0.5f : -0.5f) * size.z);
-                    const float dn = dot(d, pl.n);
-                    m2 = std::max(m2, dot(d, d) - dn * dn);
-                }
-                return std::sqrt(std::max(m2, 0.0f)) * (1 + 1e-5f);
-            };
-            const float cellHalf = std::min(halfDiag, projectedHalf(cellSize));
-            const float subHalf = std::min(subHalfDiag, projectedHalf(subSize));
-            std::vector<uint32_t> near;
-            forCells(g, [&](size_t c) {
-                uint32_t x = uint32_t(c % size_t(m_res[0]));
-                uint32_t y = uint32_t((c / size_t(m_res[0])) % size_t(m_res[1]));
-                uint32_t z = uint32_t(c / (size_t(m_res[0]) * size_t(m_res[1])));
-                Vec3f cmin = lo + Vec3f(float(x) * cellSize.x, float(y) * cellSize.y,
-                                        float(z) * cellSize.z);
-                Vec2f q = pl.project(cmin + cellSize * 0.5f);
-                // Distance to the outline, and the edges that come near the cell's disk.
-                near.clear();
-                double best2 = INFINITY;
-                const double reach2 = double(cellHalf + margin) * double(cellHalf + margin);
-                for (uint32_t i = 0; i < loop.size(); ++i) {
-                    double d2 = segmentDistance2(loop[i], loop[(i + 1) % loop.size()], q);
-                    best2 = std::min(best2, d2);
-                    if (d2 <= reach2) near.push_back(i);
-                }
-                float dist = float(std::sqrt(best2));
-                bool in = g.boundary.contains2d(q);
-                float cls = -1.0f;
-                if (in && dist - cellHalf - margin >= 0)
-                    cls = dist - cellHalf - margin;
-                else if (!in && dist > cellHalf + margin)
-                    cls = kOutside;
-                auto first = m_cellGroups.begin() + m_cellStart[c];
-                auto last = m_cellGroups.begin() + m_cellStart[c + 1];
-                auto it = std::lower_bound(first, last, gi);
-                if (it == last || *it != gi) return;
-                const size_t entry = size_t(it - m_cellGroups.begin());
-                m_cellInner[entry] = cls;
-                if (cls != -1.0f) return;
-                // Across: classify the sub-cells the same way, against the near edges only (an
-                // edge farther than the cell's disk is farther than any sub-cell's).
-                uint64_t subIn = 0, subOut = 0;
-                for (uint32_t k = 0; k < m_subCount; ++k) {
-                    uint32_t sx = k % m_sub[0], sy = (k / m_sub[0]) % m_sub[1],
-                             sz = k / (m_sub[0] * m_sub[1]);
-                    Vec3f sc = cmin + Vec3f((float(sx) + 0.5f) * subSize.x,
-                                            (float(sy) + 0.5f) * subSize.y,
-                                            (float(sz) + 0.5f) * subSize.z);
-                    Vec2f qs = pl.project(sc);
-                    double b2 = INFINITY;
-                    for (uint32_t i : near)
-                        b2 = std::min(b2, segmentDistance2(loop[i], loop[(i + 1) % loop.size()], qs));
-                    float ds = float(std::sqrt(b2));
-                    bool ins = g.boundary.contains2d(qs);
-                    if (ins && ds - subHalf - margin >= 0)
-                        subIn |= uint64_t(1) << k;
-                    else if (!ins && ds > subHalf + margin)
-                        subOut |= uint64_t(1) << k;
-                }
-                m_subIn[entry] = subIn, m_subOut[entry] = subOut;
-            });
-        }
-    });
+        });
     // Drop the wholly-outside entries (lists stay ascending).
     size_t w = 0;
     for (size_t c = 0; c < cells; ++c) {
@@ -731,15 +738,17 @@ void GroupedPhotonMap::struckGroups(const Vec3f& p, const Vec3f& n, std::vector<
     if (!m_cellStart.empty() && cellOf(p, cell, &sub)) {
         const uint64_t bit = uint64_t(1) << sub;
         for (uint32_t e = m_cellStart[cell]; e < m_cellStart[cell + 1]; ++e) {
+            ++visited;
+            // An "across" entry whose sub-cell holding p is wholly outside: never struck here.
+            // Tested first, from the entry arrays read in order: the group's header (box, sphere,
+            // plane) is a cache miss, and on the brilliant floor most rejections are these.
+            const float in = m_cellInner[e];
+            if (in < 0 && (m_subOut[e] & bit)) continue;
             uint32_t gi = m_cellGroups[e];
             const GroupHeader& g = m_hdr[gi];
-            ++visited;
             if (p.x < g.boxMin.x || p.y < g.boxMin.y || p.z < g.boxMin.z || p.x > g.boxMax.x ||
                 p.y > g.boxMax.y || p.z > g.boxMax.z)
                 continue;
-            const float in = m_cellInner[e];
-            // An "across" entry whose sub-cell holding p is wholly outside: never struck here.
-            if (in < 0 && (m_subOut[e] & bit)) continue;
             if (accepts(gi, p, n, &tally, in >= 0 || (m_subIn[e] & bit))) { // ascending lists
                 out.push_back(gi);
                 if (inners) inners->push_back(in);
@@ -769,8 +778,7 @@ float GroupedPhotonMap::kernelCoverage(const Vec3f& p, const Vec3f& n, float r2,
     GroupQueryCounters& k = m_counters.local();
     ++k.coverageQueries;
     k.coverageMicros += uint64_t(c * 1e6f);
-    if (c <= m_settings.minCoverage)
-        ++k.coverageClamped;
+    if (c <= m_settings.minCoverage) ++k.coverageClamped;
     return c;
 }
 
@@ -824,7 +832,7 @@ float GroupedPhotonMap::groupCoverage(uint32_t gi, const Vec3f& p, const Vec3f& 
         return float(std::clamp(kernelIntegral(g.moments, q, r2, kernel), 1e-6, 1.0));
     }
     if (kernel != KernelKind::Cone) { // exact, from the outline (the cone is no polynomial)
-        const double m = b.kernelMass2d(q, r, radialPolyOf(kernel));
+        const double m = b.kernelMass2d(q, r, radialPolyOf(kernel), inner >= 0);
         return std::clamp(float(m), m_settings.minCoverage, 1.0f);
     }
     if (b.containsDisk2d(q, r)) return 1.0f;
@@ -845,6 +853,8 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
     out.photons.clear(), out.weight.clear();
     out.summed = Vec3f(0, 0, 0), out.summedPhotons = 0;
     out.radius2 = 0, out.coverage = 1;
+    // How far p lies inside struck group q.struck[idx] by the grid's classification (< 0: not
+    // proven; p may then lie in the edge test's tolerance band, outside the outline's loop).
     auto innerOf = [&](size_t idx) { return idx < q.inner.size() ? q.inner[idx] : -1.0f; };
     for (uint32_t g : q.struck)
         if (m_hdr[g].photons > k) large.push_back(g);

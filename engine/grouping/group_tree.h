@@ -43,6 +43,10 @@ struct GroupMapSettings {
     // query; the brilliant's floor caustic keeps ~93 % of its flux). Groups of at most N photons
     // are always estimated alone, flat: their flux over their area (docs/gpm.md, decision 8).
     bool perGroupCoverage = true;
+    // Groups of at most this many photons are left out of the shared tree that the render
+    // path's N-nearest search filters (gatherFrom then searches their own trees). The GPM
+    // integrator sets it to the estimate's N, the size up to which groups are estimated alone.
+    uint32_t sharedMinPhotons = 0;
 };
 
 // One valid group.
@@ -99,7 +103,8 @@ public:
     bool gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k, float maxDist2,
                         KernelKind kernel, WeightedGather& out) const override;
     // The share of the kernel's mass over the disk (p, r2) inside one group's boundary. `inner`:
-    // how far p is known to lie inside it (the grid's classification; < 0 unknown).
+    // how far p is known to lie inside it (the grid's classification; < 0: not proven, and a
+    // struck p may lie in the edge test's tolerance band, just outside the outline's loop).
     // wholeInside: the caller knows the disk holds the whole boundary (a group estimated alone:
     // its outline's vertices are its photons, all within the disk); the share is then exact, from
     // the boundary's moments (box, Epanechnikov and Silverman kernels).
@@ -218,9 +223,11 @@ private:
     std::vector<uint64_t> m_subIn, m_subOut;
     uint32_t m_sub[3] = {1, 1, 1}, m_subCount = 1;
 
-    // All grouped photons in one kd-tree; m_slotGroup[slot] is the group of the photon at that
-    // slot (the second layer's search, filtered by the struck groups).
+    // The grouped photons of groups of more than sharedMinPhotons photons in one kd-tree;
+    // m_slotGroup[slot] is the group of the photon at that slot (the second layer's search,
+    // filtered by the struck groups).
     void buildShared();
+    bool inShared(uint32_t g) const { return m_hdr[g].photons > m_settings.sharedMinPhotons; }
     PhotonKdTree m_shared;
     std::vector<uint32_t> m_slotGroup;
     // The coverage patterns, one per KernelKind: unit-disk points of equal kernel mass.

@@ -235,7 +235,7 @@ TEST(Boundary, KernelMassOverDiskMatchesBruteForce) {
     ASSERT_EQ(shapes[4].kind(), GroupBoundary::Kind::Disk);
     std::mt19937_64 rng(7);
     std::uniform_real_distribution<float> u(-1.6f, 1.6f), ur(0.05f, 1.2f);
-    int checked = 0, partial = 0;
+    int checked = 0, partial = 0, hinted = 0;
     for (size_t s = 0; s < shapes.size(); ++s) {
         const GroupBoundary& b = shapes[s];
         const std::vector<Vec2f> loop = b.outline();
@@ -266,12 +266,18 @@ TEST(Boundary, KernelMassOverDiskMatchesBruteForce) {
                 ASSERT_NEAR(exact, brute[k], 0.004 + 0.01 * brute[k])
                     << "shape " << s << " kernel " << k << " q (" << q.x << ", " << q.y << ") r "
                     << r;
+                // Told that q is inside (a struck group), the winding comes for free: same mass.
+                if (b.contains2d(q) && pointInPolygonWinding(loop, q)) {
+                    ASSERT_NEAR(b.kernelMass2d(q, r, kernels[k], true), exact, 1e-9);
+                    ++hinted;
+                }
             }
             ++checked;
             partial += brute[2] > 0.02 && brute[2] < 0.98;
         }
     }
     EXPECT_EQ(checked, 136);
+    EXPECT_GT(hinted, 60);  // the hinted path ran on many of them
     EXPECT_GT(partial, 30); // most disks cross an edge: the case the formula is for
     // Whole disks: inside a big convex boundary, and wholly outside it.
     const GroupBoundary big = GroupBoundary::build(

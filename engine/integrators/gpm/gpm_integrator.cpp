@@ -69,7 +69,7 @@ HistorySet receiverSidedHistories(const PhotonMapData& map, const std::vector<Ve
 
 GroupingReport buildGroupedMap(const PhotonMapData& map, const Scene& scene,
                                const GroupingSettings& gs, const RenderControl& control,
-                               GroupedPhotonMap& out) {
+                               GroupedPhotonMap& out, uint32_t nearest) {
     GroupingReport rep;
     rep.photons = map.photons.size();
     std::vector<Vec3f> normals;
@@ -90,6 +90,7 @@ GroupingReport buildGroupedMap(const PhotonMapData& map, const Scene& scene,
     double t0 = nowSeconds();
     GroupMapSettings ms;
     ms.boundaryM = gs.boundaryM;
+    ms.sharedMinPhotons = nearest;
     out.build(map.photons, normals, rep.merge.clustering, map.powerScale, ms);
     rep.buildSeconds = nowSeconds() - t0;
     // What the fallback recovered; the rest of the noise flux is dropped.
@@ -139,8 +140,9 @@ void reportGrouping(const GroupingReport& r, const GroupedPhotonMap& map, const 
     stats.set("grouping", p + "_grid_cells", int64_t(map.gridCells()), "cells");
     stats.set("grouping", p + "_grid_entries", int64_t(map.gridEntries()), "entries");
     stats.set("grouping", p + "_grid_inside_share",
-              map.gridEntries() ? 100.0 * double(map.gridInsideEntries()) / double(map.gridEntries())
-                                : 0.0,
+              map.gridEntries()
+                  ? 100.0 * double(map.gridInsideEntries()) / double(map.gridEntries())
+                  : 0.0,
               "%");
     stats.set("grouping", p + "_grid_cell_size", double(maxComponent(map.gridCellSize())), "");
     const std::array<uint32_t, 3> sub = map.gridSubcells();
@@ -196,7 +198,8 @@ void GpmIntegrator::buildLookups(PhotonPassResult& pass, const Scene& scene, con
     };
     auto group = [&](PhotonMapData& data, const std::string& prefix, GroupedPhotonMap& out) {
         progress("cluster", 0);
-        GroupingReport r = buildGroupedMap(data, scene, gs, control, out);
+        GroupingReport r =
+            buildGroupedMap(data, scene, gs, control, out, desc.render.photons.nearest);
         cluster += r.merge.clusterSeconds;
         merge += r.merge.seconds;
         rounds += r.merge.rounds;
@@ -243,9 +246,7 @@ RenderResult GpmIntegrator::render(const Scene& scene, const SceneDesc& desc,
         const GroupQueryCounters c = m.counters();
         uint64_t q = c.queries;
         if (q == 0 && m.empty()) return;
-        auto per = [&](uint64_t v) {
-            return q ? double(v) / double(q) : 0.0;
-        };
+        auto per = [&](uint64_t v) { return q ? double(v) / double(q) : 0.0; };
         r.stats.set("grouping", p + "_queries", int64_t(q), "queries");
         r.stats.set("grouping", p + "_tree_nodes_per_query", per(c.nodesVisited), "nodes");
         r.stats.set("grouping", p + "_sphere_hits_per_query", per(c.sphereTests), "groups");

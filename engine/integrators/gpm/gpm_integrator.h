@@ -33,11 +33,11 @@ struct GroupingReport {
 HistorySet receiverSidedHistories(const PhotonMapData& map, const std::vector<Vec3f>& facetN,
                                   std::vector<Vec3f>& orientedNormals);
 
-// Cluster, merge and build `out` from one photon map. `prefix` names the map in the stats
-// ("caustic" or "global").
+// Cluster, merge and build `out` from one photon map. `nearest`: the estimate's N (groups of at
+// most N photons stay out of the shared search tree; 0 keeps every group in it).
 GroupingReport buildGroupedMap(const PhotonMapData& map, const Scene& scene,
                                const GroupingSettings& gs, const RenderControl& control,
-                               GroupedPhotonMap& out);
+                               GroupedPhotonMap& out, uint32_t nearest = 0);
 void reportGrouping(const GroupingReport& r, const GroupedPhotonMap& map, const std::string& prefix,
                     RenderStats& stats);
 

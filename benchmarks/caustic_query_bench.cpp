@@ -1,0 +1,99 @@
+// Caustic radiance estimates on the diamond test's own caustic map (scenes/brilliant.yaml, 1M
+// caustic photons, traced once), at the points the renderer queries: camera rays followed
+// through the stone to their first diffuse hit. pm's kd-tree against the grouped map, one
+// thread, the same points in the same order, so the ratio isolates the caustic lookup's share of
+// issue 5's render-pass bound. GPM_BENCH_CAUSTIC overrides the photon count.
+#include "engine/integrators/gpm/gpm_integrator.h"
+#include "engine/integrators/integrator.h"
+#include "engine/integrators/photon_map/photon_tracer.h"
+#include "engine/scene/scene.h"
+#include "sceneformat/parser.h"
+
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+
+using namespace gpm;
+
+namespace {
+struct Query {
+    Vec3f p, n;
+};
+
+struct BrilliantMaps {
+    SceneDesc desc;
+    std::unique_ptr<Scene> scene;
+    std::unique_ptr<PhotonKdTree> tree;
+    std::unique_ptr<KdTreeLookup> pm;
+    GroupedPhotonMap gm;
+    std::vector<Query> queries;
+
+    BrilliantMaps() {
+        SceneParseResult r = parseSceneFile(std::string(GPM_SOURCE_DIR) + "/scenes/brilliant.yaml");
+        if (!r.ok()) {
+            std::fprintf(stderr, "caustic_query_bench: scenes/brilliant.yaml does not parse\n");
+            std::exit(1);
+        }
+        desc = *r.scene;
+        const char* env = std::getenv("GPM_BENCH_CAUSTIC");
+        if (env) desc.render.photons.caustic = uint32_t(std::atol(env));
+        SpectralContext sc;
+        sc.mode = ColorMode::Spectral; // what `spectral: auto` picks for the dispersive diamond
+        scene = std::make_unique<Scene>(desc, sc);
+        PhotonTracerSettings st;
+        st.causticTarget = desc.render.photons.caustic;
+        st.maxDepth = desc.render.maxDepth;
+        st.seed = desc.render.seed;
+        st.recordHistories = true;
+        PhotonPassResult pass = tracePhotons(*scene, st, RenderControl{});
+        buildGroupedMap(pass.caustic, *scene, desc.render.grouping, RenderControl{}, gm,
+                        desc.render.photons.nearest);
+        tree = std::make_unique<PhotonKdTree>(std::move(pass.caustic.photons));
+        pm = std::make_unique<KdTreeLookup>(tree.get(), pass.caustic.powerScale);
+        // As the render pass makes them: a pixel's samples one after another (4 of its 16, on
+        // every other pixel of every other row, to keep an iteration near a second).
+        const int w = desc.render.width, h = desc.render.height;
+        for (int y = 0; y < h; y += 2)
+            for (int x = 0; x < w; x += 2)
+                for (uint32_t s = 0; s < 4; ++s) {
+                    Rng rng = pixelRng(desc.render.seed, w, x, y, s);
+                    SampledWavelengths wl = sc.sampleWavelengths(rng.uniform());
+                    SpecularChain c =
+                        followSpecularChain(*scene, generateCameraRay(*scene, x, y, rng), wl, rng,
+                                            desc.render.maxDepth);
+                    if (!c.diffuseHit) continue;
+                    const Vec3f n = dot(c.wo, c.hit.ng) >= 0 ? c.hit.ng : -c.hit.ng;
+                    queries.push_back({c.hit.p, n});
+                }
+    }
+};
+
+BrilliantMaps& maps() {
+    static BrilliantMaps m;
+    return m;
+}
+
+// Arg 0: pm's kd-tree; 1: the grouped map as rendered.
+void BM_BrilliantCausticEstimate(benchmark::State& state) {
+    BrilliantMaps& m = maps();
+    const PhotonLookup& lookup =
+        state.range(0) == 0 ? static_cast<const PhotonLookup&>(*m.pm) : m.gm;
+    EstimateSettings es;
+    es.nearest = m.desc.render.photons.nearest;
+    double sum = 0;
+    for (auto _ : state) // one iteration: every pixel's query, in image order
+        for (const Query& q : m.queries)
+            sum += estimateRadianceDiffuse(lookup, q.p, q.n, Vec3f(0.8f), es).radiance.x;
+    benchmark::DoNotOptimize(sum);
+    state.counters["queries"] = double(m.queries.size());
+    state.counters["groups"] = double(m.gm.groups().size());
+    state.counters["us_per_query"] =
+        benchmark::Counter(double(state.iterations() * m.queries.size()) * 1e-6,
+                           benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_BrilliantCausticEstimate)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+} // namespace
+
+BENCHMARK_MAIN();
