@@ -182,8 +182,9 @@ void GroupedPhotonMap::absorbNoise(std::span<const Photon> photons, std::span<co
             if (!struck.empty()) target[k] = struck.front();
         }
     });
-    // These were build-time queries: the counters are for the render pass.
-    m_counters.clear();
+    // These were build-time queries: the counters are for the render pass. (Zeroed in place:
+    // threads keep pointers to their blocks, localCounters.)
+    for (GroupQueryCounters& c : m_counters) c = GroupQueryCounters{};
     std::vector<std::vector<Photon>> extra(m_groups.size());
     for (size_t k = 0; k < noise.size(); ++k)
         if (target[k] >= 0) {
@@ -258,8 +259,21 @@ bool GroupedPhotonMap::accepts(uint32_t gi, const Vec3f& p, const Vec3f& n, Tall
     return m_groups[gi].boundary.contains(p);
 }
 
+GroupQueryCounters& GroupedPhotonMap::localCounters() const {
+    // The thread's block, found once per map build: local() is a hash lookup by thread id, and
+    // two per query showed in the profile.
+    thread_local struct {
+        const void* map = nullptr;
+        uint64_t generation = 0;
+        GroupQueryCounters* block = nullptr;
+    } cache;
+    if (cache.map != this || cache.generation != m_generation)
+        cache = {this, m_generation, &m_counters.local()};
+    return *cache.block;
+}
+
 void GroupedPhotonMap::addTally(const Tally& t, uint64_t visited, size_t struck) const {
-    GroupQueryCounters& c = m_counters.local();
+    GroupQueryCounters& c = localCounters();
     ++c.queries;
     c.nodesVisited += visited;
     c.sphereTests += t.sphere;
@@ -775,7 +789,7 @@ float GroupedPhotonMap::kernelCoverage(const Vec3f& p, const Vec3f& n, float r2,
         whole = b.containsDisk2d(b.plane().project(p), std::sqrt(r2));
     }
     float c = whole ? 1.0f : coverageOf(q.struck, p, n, r2, kernel);
-    GroupQueryCounters& k = m_counters.local();
+    GroupQueryCounters& k = localCounters();
     ++k.coverageQueries;
     k.coverageMicros += uint64_t(c * 1e6f);
     if (c <= m_settings.minCoverage) ++k.coverageClamped;
@@ -890,20 +904,24 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
                 seen.push_back({UINT32_MAX, cu});
                 note(cu);
             }
+            // Per photon: its kernel weight over its group's share, both as products (the slot
+            // holds 1 / share once the group's share is known).
+            const float invR2 = r2 > 0 ? 1.0f / r2 : 0.0f, invArea = invR2 * kInvPi;
+            const float invCu = 1.0f / cu;
             for (size_t i = 0; r2 > 0 && i < out.photons.size(); ++i) {
                 const GatheredPhoton& x = out.photons[i];
-                float c = m_settings.perGroupCoverage ? slot[x.source] : cu;
-                if (c < 0) {
+                float ic = m_settings.perGroupCoverage ? slot[x.source] : invCu;
+                if (ic < 0) {
                     auto it = std::lower_bound(q.struck.begin(), q.struck.end(), x.source);
-                    c = groupCoverage(x.source, p, n, r2, kernel,
-                                      innerOf(size_t(it - q.struck.begin())));
+                    const float c = groupCoverage(x.source, p, n, r2, kernel,
+                                                  innerOf(size_t(it - q.struck.begin())));
                     seen.push_back({x.source, c});
-                    slot[x.source] = c;
+                    ic = slot[x.source] = 1.0f / c;
                     note(c);
                 }
-                float w = kernelWeight(kernel, x.d2, r2);
-                if (exhausted && !(x.d2 < r2)) w = 1.0f / (kPi * r2);
-                out.weight[i] = w / c;
+                float w = x.d2 < r2 ? kernelProfile(kernel, x.d2 * invR2) * invArea : 0.0f;
+                if (exhausted && !(x.d2 < r2)) w = invArea;
+                out.weight[i] = w * ic;
             }
         }
     }
@@ -948,7 +966,7 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
     const size_t groupsSeen = seen.size() + (q.struck.size() - large.size());
     if (groupsSeen > 0 && (!out.photons.empty() || out.summedPhotons > 0)) {
         out.coverage = float(covSum / double(groupsSeen));
-        GroupQueryCounters& ctr = m_counters.local();
+        GroupQueryCounters& ctr = localCounters();
         ++ctr.coverageQueries;
         ctr.coverageMicros += uint64_t(double(out.coverage) * 1e6);
         ctr.coverageClamped += clamped;

@@ -168,6 +168,7 @@ private:
         uint64_t sphere = 0, side = 0, boundary = 0;
     };
     void addTally(const Tally& t, uint64_t visited, size_t struck) const;
+    GroupQueryCounters& localCounters() const;
     bool accepts(uint32_t group, const Vec3f& p, const Vec3f& n, Tally* tally,
                  bool skipBoundary = false) const;
     // What the hot tests read of a group, in one cache line (PhotonGroup itself spans several).

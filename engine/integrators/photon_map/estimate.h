@@ -185,21 +185,23 @@ constexpr float kConeFilterK = 1.1f;
 //   silverman    3 (1 - d²/r²)² / (π r²)       (the dissertation's eq. 4.1)
 // all for d < r only: the farthest photon, which defines r, is never counted, which makes the
 // N-nearest estimate unbiased for a uniform density (E[(N-1)/(π r²)] = ρ).
-inline float kernelWeight(KernelKind kind, float d2, float r2) {
-    if (!(d2 < r2)) return 0.0f;
-    float inv = 1.0f / (kPi * r2);
-    float t = d2 / r2;
+// The radial profile Q(t), t = d²/r² < 1: kernelWeight = Q(t) / (π r²).
+inline float kernelProfile(KernelKind kind, float t) {
     switch (kind) {
     case KernelKind::Box:
-        return inv;
+        return 1.0f;
     case KernelKind::Cone:
-        return (1.0f - std::sqrt(t) / kConeFilterK) * inv / (1.0f - 2.0f / (3.0f * kConeFilterK));
+        return (1.0f - std::sqrt(t) / kConeFilterK) / (1.0f - 2.0f / (3.0f * kConeFilterK));
     case KernelKind::Epanechnikov:
-        return 2.0f * (1.0f - t) * inv;
+        return 2.0f * (1.0f - t);
     case KernelKind::Silverman:
     default:
-        return 3.0f * (1.0f - t) * (1.0f - t) * inv;
+        return 3.0f * (1.0f - t) * (1.0f - t);
     }
+}
+inline float kernelWeight(KernelKind kind, float d2, float r2) {
+    if (!(d2 < r2)) return 0.0f;
+    return kernelProfile(kind, d2 / r2) / (kPi * r2);
 }
 
 // The estimate disk for `found` photons whose farthest is at farthestD2, searched with cap
@@ -231,7 +233,8 @@ RadianceEstimate estimateFromPhotons(const std::vector<GatheredPhoton>& photons,
     // is here) has no unseen photon beyond the farthest; the farthest is then counted too, at
     // the kernel's mean weight over the disk 1 / (π r²), instead of being dropped (which loses
     // 1/n of a small group's flux; docs/gpm.md, decision 8).
-    const bool exhausted = photons.size() < k && !(maxDist2 < std::numeric_limits<float>::infinity());
+    const bool exhausted =
+        photons.size() < k && !(maxDist2 < std::numeric_limits<float>::infinity());
     Vec3f sum(0, 0, 0);
     for (const GatheredPhoton& g : photons) {
         Vec3f wi = g.photon->incident();
