@@ -910,6 +910,12 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
             const float invCu = 1.0f / cu;
             for (size_t i = 0; r2 > 0 && i < out.photons.size(); ++i) {
                 const GatheredPhoton& x = out.photons[i];
+                float w = x.d2 < r2 ? kernelProfile(kernel, x.d2 * invR2) * invArea : 0.0f;
+                if (exhausted && !(x.d2 < r2)) w = invArea;
+                if (w == 0) { // the farthest photon (it sets r): no share needed for it
+                    out.weight[i] = 0;
+                    continue;
+                }
                 float ic = m_settings.perGroupCoverage ? slot[x.source] : invCu;
                 if (ic < 0) {
                     auto it = std::lower_bound(q.struck.begin(), q.struck.end(), x.source);
@@ -919,8 +925,6 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
                     ic = slot[x.source] = 1.0f / c;
                     note(c);
                 }
-                float w = x.d2 < r2 ? kernelProfile(kernel, x.d2 * invR2) * invArea : 0.0f;
-                if (exhausted && !(x.d2 < r2)) w = invArea;
                 out.weight[i] = w * ic;
             }
         }
