@@ -543,9 +543,11 @@ void GroupedPhotonMap::buildGrid() {
     }
     Vec3f ext = hi - lo;
     float big = std::max(maxComponent(ext), 1e-6f);
-    // Aim at ~4 cells per group (at least 4k, at most 2M cells); coarsen while the lists would
-    // exceed 16 entries per group on average (huge groups are in every cell of their box).
-    size_t target = std::clamp<size_t>(4 * m_groups.size(), 4096, size_t(1) << 21);
+    // Aim at gridCellsPerGroup cells per group (at least 4k, at most 2M cells); coarsen while
+    // the lists would exceed 64 entries per group on average (huge groups are in every cell of
+    // their box).
+    const size_t perGroup = std::max<uint32_t>(1, m_settings.gridCellsPerGroup);
+    size_t target = std::clamp<size_t>(perGroup * m_groups.size(), 4096, size_t(1) << 21);
     float cell = big / std::cbrt(float(target));
     for (int it = 0; it < 40; ++it) {
         size_t cells = 1;

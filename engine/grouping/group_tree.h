@@ -44,9 +44,16 @@ struct GroupMapSettings {
     // are always estimated alone, flat: their flux over their area (docs/gpm.md, decision 8).
     bool perGroupCoverage = true;
     // Groups of at most this many photons are left out of the shared tree that the render
-    // path's N-nearest search filters (gatherFrom then searches their own trees). The GPM
-    // integrator sets it to the estimate's N, the size up to which groups are estimated alone.
+    // path's N-nearest search filters. The GPM integrator sets it to the estimate's N, the size
+    // up to which groups are estimated alone, so the render path never asks for them; a search
+    // that does (gather() with coverage normalisation off, not reachable from a scene file)
+    // searches each struck group's own tree in turn, the same photons more slowly.
     uint32_t sharedMinPhotons = 0;
+    // The render path's grid: about this many cells per group. Finer cells hold fewer groups'
+    // entries, more of them wholly inside, and prove more kernel disks inside (docs/gpm.md,
+    // decision 9; 16 against the former 4 on the brilliant: entries per query 71 -> 62,
+    // boundary tests 7.9 -> 6.6, 5 % less memory).
+    uint32_t gridCellsPerGroup = 16;
 };
 
 // One valid group.
