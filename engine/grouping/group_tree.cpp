@@ -33,25 +33,18 @@ void loopMoments(const std::vector<Vec2f>& loop, double m[9]) {
     }
 }
 
-// ∫ K(|y - q|, r) dμ(y) for moments m of μ (PhotonGroup::moments order), over a disk holding
-// all of μ: the box, Epanechnikov and Silverman kernels are polynomials in |y - q|² (T: double,
-// an area).
-template <typename T> T kernelIntegral(const T* m, Vec2f q, float r2, KernelKind kernel) {
+// ∫ K(|y - q|, r) dμ(y) for the area moments m of μ (PhotonGroup::moments order), over a disk
+// holding all of μ: K = Q(|y - q|² / r²) / (π r²) with Q the kernel's polynomial profile, so the
+// integral is (c0 ∫1 + c1 ∫|y - q|² / r² + c2 ∫|y - q|⁴ / r⁴) / (π r²).
+double kernelIntegral(const double* m, Vec2f q, float r2, const GroupBoundary::RadialPoly& k) {
     const double qx = q.x, qy = q.y, qq = qx * qx + qy * qy;
-    const T A = m[0], qS1 = m[1] * qx + m[2] * qy, S2 = m[3] + m[5];
-    const T I2 = S2 - qS1 * 2.0 + A * qq;
-    const T qMq = m[3] * (qx * qx) + m[4] * (2 * qx * qy) + m[5] * (qy * qy);
-    const T I4 = m[8] + qMq * 4.0 + A * (qq * qq) - (m[6] * qx + m[7] * qy) * 4.0 + S2 * (2 * qq) -
-                 qS1 * (4 * qq);
-    const double R2 = r2, norm = 1.0 / (double(kPi) * R2);
-    switch (kernel) {
-    case KernelKind::Box:
-        return A * norm;
-    case KernelKind::Epanechnikov:
-        return (A - I2 * (1 / R2)) * (2 * norm);
-    default:
-        return (A - I2 * (2 / R2) + I4 * (1 / (R2 * R2))) * (3 * norm);
-    }
+    const double A = m[0], qS1 = m[1] * qx + m[2] * qy, S2 = m[3] + m[5];
+    const double I2 = S2 - qS1 * 2.0 + A * qq;
+    const double qMq = m[3] * (qx * qx) + m[4] * (2 * qx * qy) + m[5] * (qy * qy);
+    const double I4 = m[8] + qMq * 4.0 + A * (qq * qq) - (m[6] * qx + m[7] * qy) * 4.0 +
+                      S2 * (2 * qq) - qS1 * (4 * qq);
+    const double R2 = r2;
+    return (k.c0 * A + k.c1 * I2 / R2 + k.c2 * I4 / (R2 * R2)) / (double(kPi) * R2);
 }
 
 double segmentDistance2(Vec2f a, Vec2f b, Vec2f q) {
@@ -213,6 +206,7 @@ void GroupedPhotonMap::buildFlux() {
             const double area =
                 std::max(g.moments[0], 1e-12 * double(g.radius) * double(g.radius) + 1e-30);
             m_density[gi] = float((g.flux.x + g.flux.y + g.flux.z) / (3.0 * area));
+            g.flat = g.moments[0] > 0 ? Vec3f(g.flux * (1.0 / g.moments[0])) : Vec3f(0, 0, 0);
         }
     });
 }
@@ -463,8 +457,12 @@ void GroupedPhotonMap::buildShared() {
     // Groups of at most sharedMinPhotons photons stay out: the render path estimates them alone
     // (flat) and never searches them, and on the brilliant their photons were 30 % of what the
     // filtered search had to step over near a query.
+    size_t total = 0;
+    for (uint32_t g = 0; g < m_groups.size(); ++g)
+        if (inShared(g)) total += m_groups[g].tree.size();
     std::vector<Photon> all;
     std::vector<uint32_t> index, group;
+    all.reserve(total), index.reserve(total), group.reserve(total);
     for (uint32_t g = 0; g < m_groups.size(); ++g) {
         if (!inShared(g)) continue;
         for (const Photon& ph : m_groups[g].tree.photons()) {
@@ -818,8 +816,6 @@ float GroupedPhotonMap::coverageOf(std::span<const uint32_t> groups, const Vec3f
     return std::clamp(c, m_settings.minCoverage, 1.0f);
 }
 
-namespace {
-// The kernels' radial profiles Q (kernelWeight = Q(d²/r²) / πr²) for the exact mass.
 GroupBoundary::RadialPoly radialPolyOf(KernelKind kernel) {
     switch (kernel) {
     case KernelKind::Box:
@@ -830,7 +826,6 @@ GroupBoundary::RadialPoly radialPolyOf(KernelKind kernel) {
         return {3, -6, 3};
     }
 }
-} // namespace
 
 float GroupedPhotonMap::groupCoverage(uint32_t gi, const Vec3f& p, const Vec3f& n, float r2,
                                       KernelKind kernel, float inner, bool wholeInside) const {
@@ -845,7 +840,7 @@ float GroupedPhotonMap::groupCoverage(uint32_t gi, const Vec3f& p, const Vec3f& 
         // The disk holds the whole boundary: the kernel's integral over it, exactly, from its
         // moments (the kernels are polynomials in |y - q|²). A small group far inside a large
         // disk gets its true share, however small (the 64-point pattern would see 0 or 1 point).
-        return float(std::clamp(kernelIntegral(g.moments, q, r2, kernel), 1e-6, 1.0));
+        return float(std::clamp(kernelIntegral(g.moments, q, r2, radialPolyOf(kernel)), 1e-6, 1.0));
     }
     if (kernel != KernelKind::Cone) { // exact, from the outline (the cone is no polynomial)
         const double m = b.kernelMass2d(q, r, radialPolyOf(kernel), inner >= 0);
@@ -953,7 +948,7 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
             // weighs the hull's corner photons least (they lie farthest from every q inside),
             // and the group kept only 75-87 % of its flux (docs/gpm.md, 8).
             note(1.0f, true);
-            out.summed += Vec3f(grp.flux * (1.0 / grp.moments[0]));
+            out.summed += grp.flat;
             out.summedPhotons += m_hdr[g].photons;
         } else if (r2 > 0) {
             const float c = groupCoverage(g, p, n, r2, kernel, innerOf(si));

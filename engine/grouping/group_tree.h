@@ -71,10 +71,15 @@ struct PhotonGroup {
     // ∫|y|⁴; and the largest distance of an outline vertex from C.
     double moments[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
     float outlineReach = 0;
-    // Its photons' relative power summed (RGB; absorbed noise included): a small group's flat
-    // estimate is flux / moments[0].
+    // Its photons' relative power summed (RGB; absorbed noise included), and a small group's
+    // flat estimate flux / moments[0] (0 without an area), made once at build.
     Vec3d flux{0, 0, 0};
+    Vec3f flat{0, 0, 0};
 };
+
+// The polynomial kernels' radial profiles Q(t) = c0 + c1 t + c2 t² (kernelProfile's box,
+// Epanechnikov and Silverman; the cone is none): the table of the exact kernel integrals.
+GroupBoundary::RadialPoly radialPolyOf(KernelKind kernel);
 
 // Per-query work, summed over all queries. Each thread counts into its own block (shared atomics
 // made the render threads fight over one cache line); counters() adds the blocks up.
@@ -89,6 +94,9 @@ struct GroupQueryCounters {
 class GroupedPhotonMap final : public PhotonLookup {
 public:
     GroupedPhotonMap() = default;
+    // Not copied: threads keep pointers into its per-thread counters and last query.
+    GroupedPhotonMap(const GroupedPhotonMap&) = delete;
+    GroupedPhotonMap& operator=(const GroupedPhotonMap&) = delete;
     // photons[i] belongs to clustering.groupOf[i]; normals[i] is its receiving surface's normal
     // turned to the side the photon arrived from. Noise groups are left out (their photons are
     // the dropped share). Builds groups in parallel.

@@ -98,3 +98,16 @@ TEST(Coverage, HalfPlaneEdgeIsNotDark) {
         on->map.coverageOf(g, {0.5f, 0, 0.5f}, {0, 1, 0}, dmax * dmax, KernelKind::Silverman),
         1.0f);
 }
+
+TEST(Coverage, ExactIntegralsUseTheEstimatesKernelProfiles) {
+    // The grouped map's exact kernel integrals (radialPolyOf) and the estimate's weights
+    // (kernelProfile) describe the same kernels.
+    for (KernelKind k : {KernelKind::Box, KernelKind::Epanechnikov, KernelKind::Silverman}) {
+        const GroupBoundary::RadialPoly q = radialPolyOf(k);
+        for (int i = 0; i < 100; ++i) {
+            const double t = i / 100.0;
+            EXPECT_NEAR(q.c0 + t * (q.c1 + t * q.c2), kernelProfile(k, float(t)), 1e-6)
+                << int(k) << " at " << t;
+        }
+    }
+}
