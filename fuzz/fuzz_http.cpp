@@ -16,9 +16,11 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <memory>
 #include <string>
 #include <thread>
@@ -78,25 +80,43 @@ jobs::RenderBackend fuzzBackend() {
 
 // Sends `request` on a new loopback connection, half-closes, and reads until the server closes
 // (bounded by a socket timeout; a real hang is caught by libFuzzer's -timeout).
-std::string sendRequest(int port, const std::string& request) {
-    int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-    if (fd < 0) std::abort();
+// libFuzzer's SIGALRM (its -timeout watchdog) can interrupt connect(), which then fails with EINTR
+// and is not restarted (the socket has a send timeout): that is not the server's fault, so
+// connect() is retried on a new socket, and only a server unreachable for about a second (it died)
+// is reported. send() and recv() retry on EINTR for the same reason.
+int connectLoopback(int port) {
     sockaddr_in addr{};
     addr.sin_family = AF_INET;
     addr.sin_port = htons(uint16_t(port));
     addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    timeval tv{5, 0};
-    setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
-    setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &tv, sizeof tv);
-    std::string out;
-    if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+    int lastErrno = 0;
+    for (int attempt = 0; attempt < 20; ++attempt) {
+        int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+        if (fd < 0) {
+            std::fprintf(stderr, "fuzz_http: socket(): %s\n", std::strerror(errno));
+            std::abort();
+        }
+        timeval tv{5, 0};
+        setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+        setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &tv, sizeof tv);
+        if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0) return fd;
+        lastErrno = errno;
+        std::fprintf(stderr, "fuzz_http: connect(): %s; retrying\n", std::strerror(lastErrno));
         ::close(fd);
-        std::fprintf(stderr, "fuzz_http: cannot connect to the server\n");
-        std::abort(); // the server died: that is a finding
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
+    std::fprintf(stderr, "fuzz_http: cannot connect to the server for 1 s: %s\n",
+                 std::strerror(lastErrno));
+    std::abort(); // the server died or stopped accepting: that is a finding
+}
+
+std::string sendRequest(int port, const std::string& request) {
+    int fd = connectLoopback(port);
+    std::string out;
     size_t sent = 0;
     while (sent < request.size()) {
         ssize_t n = ::send(fd, request.data() + sent, request.size() - sent, MSG_NOSIGNAL);
+        if (n < 0 && errno == EINTR) continue;
         if (n <= 0) break; // the server answered early (413) and closed
         sent += size_t(n);
     }
@@ -104,6 +124,7 @@ std::string sendRequest(int port, const std::string& request) {
     char buf[8192];
     for (;;) {
         ssize_t n = ::recv(fd, buf, sizeof buf, 0);
+        if (n < 0 && errno == EINTR) continue;
         if (n <= 0) break;
         out.append(buf, size_t(n));
     }

@@ -78,7 +78,8 @@ for t in "${TARGETS[@]}"; do
     "$BUILD/$t.log" | tr '\n' ' ' || true)"
   if [ "$rc" -ne 0 ]; then
     echo "!! $t failed (exit $rc); see $BUILD/$t.log and $BUILD/findings/$t/" >&2
-    grep -m5 -E 'ERROR|SUMMARY|runtime error|Test unit written' "$BUILD/$t.log" >&2 || true
+    # The lines before the first report too: a target's own message says why it aborted.
+    grep -m5 -B3 -E 'ERROR|SUMMARY|runtime error|Test unit written' "$BUILD/$t.log" >&2 || true
     failed+=("$t")
   fi
 done
