@@ -290,7 +290,7 @@ bool GroupBoundary::contains2d(Vec2f q) const {
     // itself. A sliver sector (two vertices at almost one angle) has an almost radial edge whose
     // line runs on far beyond it inside the sector, so the line alone would hold points far out.
     const float ee = dot(e, e), el = std::sqrt(ee);
-    const float tol = m_eps * std::max(el, 1.0f) / std::max(el, 1e-30f);
+    const float tol = edgeTolerance();
     if (-c > tol * el) return false;
     const float t = ee > 0 ? std::clamp(dot(q - a, e) / ee, 0.0f, 1.0f) : 0.0f;
     const Vec2f d = q - a - e * t;

@@ -67,6 +67,10 @@ public:
     std::vector<Vec2f> outline() const;
     size_t vertexCount() const { return m_v.size(); }
     float tolerance() const { return m_eps; } // the test's position tolerance (2-D units)
+    // contains2d's band around an outer edge: points within this distance of the edge count as
+    // inside. The edge test's cross product is rounded at ~1e-7 of the coordinates' scale times
+    // the edge's length; m_eps is 1e-6 of that scale, so twice it covers any edge, however short.
+    float edgeTolerance() const { return 2 * m_eps; }
     uint32_t concaveGaps() const;
     size_t memoryBytes() const {
         return m_v.capacity() * sizeof(Vert) + m_bins.capacity() * sizeof(uint32_t);

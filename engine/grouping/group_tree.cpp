@@ -513,13 +513,10 @@ void GroupedPhotonMap::buildGrid() {
         const BoundaryPlane& pl = g.boundary.plane();
         std::vector<Vec2f> loop = g.boundary.outline();
         Vec3f bmin(INFINITY), bmax(-INFINITY);
-        float eps = g.boundary.tolerance(), edgeTol = eps;
+        const float edgeTol = g.boundary.edgeTolerance();
         for (size_t i = 0; i < loop.size(); ++i) {
             Vec3f x = pl.origin + pl.u * loop[i].x + pl.v * loop[i].y;
             bmin = vmin(bmin, x), bmax = vmax(bmax, x);
-            Vec2f e = loop[(i + 1) % loop.size()] - loop[i];
-            float el = std::sqrt(dot(e, e));
-            if (el > 0) edgeTol = std::max(edgeTol, eps * std::max(el, 1.0f) / el);
         }
         Vec3f sl = g.center - Vec3f(g.radius), sh = g.center + Vec3f(g.radius);
         float scale = 1 + std::max(maxComponent(vabs(sl)), maxComponent(vabs(sh)));
@@ -638,13 +635,10 @@ void GroupedPhotonMap::buildGrid() {
                 if (loop.size() < 3) continue;
                 const BoundaryPlane& pl = g.boundary.plane();
                 const float eps = g.boundary.tolerance();
-                float edgeTol = eps, reach = 0;
-                for (size_t i = 0; i < loop.size(); ++i) {
-                    Vec2f e = loop[(i + 1) % loop.size()] - loop[i];
-                    float el = std::sqrt(dot(e, e));
-                    if (el > 0) edgeTol = std::max(edgeTol, eps * std::max(el, 1.0f) / el);
+                const float edgeTol = g.boundary.edgeTolerance();
+                float reach = 0;
+                for (size_t i = 0; i < loop.size(); ++i)
                     reach = std::max(reach, std::sqrt(dot(loop[i], loop[i])));
-                }
                 const float margin =
                     4 * std::max(edgeTol, 1e-5f * reach + eps) + 1e-5f * (halfDiag + reach);
                 // How far a cell's (sub-cell's) points project from its centre's projection onto

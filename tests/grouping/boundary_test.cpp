@@ -159,6 +159,40 @@ TEST(Boundary, ThreePhotonsAreATriangle) {
     }
 }
 
+// A very short outer edge (two boundary photons 1e-5 apart, as close pairs on a dense caustic
+// are) has the same thin tolerance band as any other edge. The band was once eps / length: here
+// 0.15, a bulge three times the group's own radius, and on the brilliant it made the grid's
+// margins (the largest band of a group) wider than its cells.
+TEST(Boundary, ShortEdgeKeepsAThinBand) {
+    const float rad = 0.05f;
+    std::vector<Vec2f> xz;
+    const int sides = 24;
+    for (int i = 0; i < sides; ++i) {
+        float a = 2 * kPi * float(i) / float(sides);
+        xz.push_back({0.3f + rad * std::cos(a), 0.2f + rad * std::sin(a)});
+    }
+    // Vertex 0 split in two along the circle: an outer edge of length 1e-5.
+    xz.push_back({0.3f + rad, 0.2f + 1e-5f});
+    for (Vec2f v : sample(
+             60, 3, [](Vec2f q) { return dot(q, q) < 0.7f * 0.7f; }, -1, 1))
+        xz.push_back({0.3f + rad * v.x, 0.2f + rad * v.y});
+    Pts pts = onFloor(xz);
+    GroupBoundary b = GroupBoundary::build(pts, kUp, 1.25f);
+    ASSERT_EQ(b.kind(), GroupBoundary::Kind::Polygon);
+    EXPECT_LE(b.edgeTolerance(), 1e-5f);
+    checkBoundary(b, pts, 21, 0.4f);
+    // Just outside the short edge, radially (10 bands and 1 mm out), and just inside it.
+    for (float out : {10 * b.edgeTolerance(), 1e-3f, 1e-2f}) {
+        Vec3f x(0.3f + rad + out, 0.5f, 0.2f + 0.5e-5f);
+        EXPECT_FALSE(b.contains(x)) << out;
+        EXPECT_FALSE(pointInPolygonWinding(b.outline(), b.plane().project(x)));
+    }
+    EXPECT_TRUE(b.contains({0.3f + rad - 1e-3f, 0.5f, 0.2f + 0.5e-5f}));
+    // The disk test honours the same band: decided clear of the edge only beyond it.
+    const Vec2f q = b.plane().project({0.3f + rad + 1e-3f, 0.5f, 0.2f});
+    EXPECT_FALSE(b.containsDisk2d(q, 1e-4f));
+}
+
 TEST(Boundary, CollinearBecomesAThinStrip) {
     Pts pts;
     for (int i = 0; i < 20; ++i) pts.push_back({float(i) * 0.1f, 0.5f, 0.3f});
