@@ -90,11 +90,14 @@ inline float regionSimilarity(const std::vector<PhotonLookup::RegionEntry>& a,
 }
 
 // Search-radius hints: the squared radius of this thread's previous full k-NN search per lookup.
-// A search first caps itself at 1.5x that radius, which prunes from the first photon on; when
-// the capped search finds k photons they are exactly the k nearest, otherwise it is repeated
-// with the real cap. The result never depends on the hint, but the heap's order (and so the
+// A search first caps itself at 1.1x that radius (kSearchHintWiden2, squared), which prunes
+// from the first photon on; when the capped search finds k photons they are exactly the k
+// nearest, otherwise it is repeated with the real cap. (On the brilliant's caustic map, 1.1x
+// against the former 1.5x: pm's estimate 2.65 -> 2.08 us, gpm's 5.34 -> 4.96; 1.0x retries too
+// often, 1.2x prunes less: caustic_query_bench.) The result never depends on the hint, but the heap's order (and so the
 // last bits of an estimate's sum) does: the render loop resets the hints at the start of every
 // tile row (resetSearchHints), so an image stays bit-identical for any thread count.
+constexpr float kSearchHintWiden2 = 1.21f;
 struct SearchHints {
     static constexpr int kSlots = 4;
     const void* owner[kSlots] = {nullptr, nullptr, nullptr, nullptr};
@@ -120,7 +123,7 @@ template <typename Search>
 size_t nearestWithHint(const void* owner, uint32_t k, float maxDist2,
                        const std::vector<PhotonNeighbor>& out, Search&& search) {
     float& hint = searchHints().of(owner);
-    const float guess = hint * 2.25f;
+    const float guess = hint * kSearchHintWiden2;
     if (hint > 0 && guess < maxDist2) {
         size_t n = search(guess);
         if (n >= k) {
