@@ -82,6 +82,7 @@ void BM_BrilliantCausticEstimate(benchmark::State& state) {
         state.range(0) == 0 ? static_cast<const PhotonLookup&>(*m.pm) : m.gm;
     EstimateSettings es;
     es.nearest = m.desc.render.photons.nearest;
+    const GroupQueryCounters before = m.gm.counters();
     double sum = 0;
     for (auto _ : state) // one iteration: every pixel's query, in image order
         for (const Query& q : m.queries)
@@ -89,6 +90,15 @@ void BM_BrilliantCausticEstimate(benchmark::State& state) {
     benchmark::DoNotOptimize(sum);
     state.counters["queries"] = double(m.queries.size());
     state.counters["groups"] = double(m.gm.groups().size());
+    if (state.range(0) == 1) { // the grid's size and its work per query
+        const GroupQueryCounters after = m.gm.counters();
+        const double nq = double(std::max<uint64_t>(1, after.queries - before.queries));
+        state.counters["grid_cells"] = double(m.gm.gridCells());
+        state.counters["grid_entries"] = double(m.gm.gridEntries());
+        state.counters["entries_per_query"] = double(after.nodesVisited - before.nodesVisited) / nq;
+        state.counters["boundary_per_query"] =
+            double(after.boundaryTests - before.boundaryTests) / nq;
+    }
     state.counters["us_per_query"] =
         benchmark::Counter(double(state.iterations() * m.queries.size()) * 1e-6,
                            benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
