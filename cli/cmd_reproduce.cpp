@@ -49,8 +49,8 @@ struct ReproduceArgs {
 struct Run {
     std::string id, scene, figure, caption;
     std::function<void(SceneDesc&)> tweak;
-    BatchResult result;
-    SceneDesc desc;
+    BatchResult result{}; // filled by the run
+    SceneDesc desc{};
 };
 
 std::string machine() {
