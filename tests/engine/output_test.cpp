@@ -34,7 +34,9 @@ TEST(Output, ToneMapIsMonotoneAndBounded) {
     float prev = 0;
     for (float x = 0.01f; x < 100; x *= 1.5f) {
         float y = acesFilm(x);
-        if (prev < 1.0f) EXPECT_GT(y, prev) << x; // strictly rising until it saturates
+        if (prev < 1.0f) { // strictly rising until it saturates
+            EXPECT_GT(y, prev) << x;
+        }
         EXPECT_LE(y, 1.0f);
         prev = y;
     }

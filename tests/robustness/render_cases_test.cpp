@@ -270,8 +270,9 @@ TEST(Lights, PointLightInsideAStoneRendersFinite) {
             integ, kOutsideCamera, "  - {type: point, position: [0, 0.5, 0], power: 10}\n")));
         // A point light behind glass reaches the floor only as a caustic: black under pt (which
         // reports caustics as not simulated), lit under pm and gpm.
-        if (std::string(integ) != "pt")
+        if (std::string(integ) != "pt") {
             EXPECT_GT(meanValue(r.image), 0.0) << "light escapes the stone";
+        }
     }
 }
 

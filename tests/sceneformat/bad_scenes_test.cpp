@@ -152,7 +152,9 @@ TEST(ExampleScenes, AllValidateAndStonesRestOnTheFloor) {
             bool gem = false, env = false;
             for (auto& o : s.objects) gem |= o.type == ObjectType::Gem;
             for (auto& l : s.lights) env |= l.type == LightType::Environment;
-            if (gem) EXPECT_TRUE(env) << s.name;
+            if (gem) {
+                EXPECT_TRUE(env) << s.name;
+            }
         }
     }
     EXPECT_GE(scenes, 8u);

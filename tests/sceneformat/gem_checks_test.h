@@ -255,7 +255,9 @@ inline void expectSound(const GemDesc& g, const MeshData& m, const std::string& 
     EXPECT_TRUE(isConvex(m, 1e-6 * g.diameter));
     // Pointed culets and step cuts: no triangle under 1°. A culet puts a tiny edge on each
     // main, so there only the facet-relative bound holds.
-    if (g.proportions.culet == 0 || g.cut == GemCut::Emerald) EXPECT_GT(minAngleDegrees(m), 1.0);
+    if (g.proportions.culet == 0 || g.cut == GemCut::Emerald) {
+        EXPECT_GT(minAngleDegrees(m), 1.0);
+    }
     EXPECT_TRUE(noAvoidableSlivers(m));
     EXPECT_EQ(m.facetKinds.size(), m.facetCount);
     for (auto& p : m.positions) EXPECT_TRUE(isFinite(p));

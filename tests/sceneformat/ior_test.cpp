@@ -27,7 +27,9 @@ TEST(IorPresets, AllNamesResolveAndCarryTheirName) {
         EXPECT_EQ(d->preset, name);
         EXPECT_FALSE(iorPresetSource(name).empty()) << name;
         // Normal dispersion over the visible range: n falls with wavelength.
-        if (d->dispersive()) EXPECT_GT(d->eval(400), d->eval(700)) << name;
+        if (d->dispersive()) {
+            EXPECT_GT(d->eval(400), d->eval(700)) << name;
+        }
     }
     EXPECT_FALSE(iorPreset("unobtainium"));
 }

@@ -75,7 +75,9 @@ TEST(FuzzRegression, ServerSurvivesEveryFoundRequest) {
         replaceAll(req, "{cat}", "cnotthere");
         std::string resp = sendAndClose(port, req);
         // A reply, if any, is HTTP; and the server is still up afterwards.
-        if (!resp.empty()) EXPECT_EQ(resp.rfind("HTTP/1.1 ", 0), 0u) << resp.substr(0, 200);
+        if (!resp.empty()) {
+            EXPECT_EQ(resp.rfind("HTTP/1.1 ", 0), 0u) << resp.substr(0, 200);
+        }
         auto h = c.Get("/healthz");
         ASSERT_TRUE(h);
         EXPECT_EQ(h->status, 200);
