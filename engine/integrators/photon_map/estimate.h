@@ -94,9 +94,10 @@ inline float regionSimilarity(const std::vector<PhotonLookup::RegionEntry>& a,
 // from the first photon on; when the capped search finds k photons they are exactly the k
 // nearest, otherwise it is repeated with the real cap. (On the brilliant's caustic map, 1.1x
 // against the former 1.5x: pm's estimate 2.65 -> 2.08 us, gpm's 5.34 -> 4.96; 1.0x retries too
-// often, 1.2x prunes less: caustic_query_bench.) The result never depends on the hint, but the heap's order (and so the
-// last bits of an estimate's sum) does: the render loop resets the hints at the start of every
-// tile row (resetSearchHints), so an image stays bit-identical for any thread count.
+// often, 1.2x prunes less: caustic_query_bench.) The result never depends on the hint, but the
+// heap's order (and so the last bits of an estimate's sum) does: the render loop resets the hints
+// at the start of every tile row (resetSearchHints), so an image stays bit-identical for any thread
+// count.
 constexpr float kSearchHintWiden2 = 1.21f;
 struct SearchHints {
     static constexpr int kSlots = 4;
