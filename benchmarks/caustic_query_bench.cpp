@@ -2,10 +2,14 @@
 // caustic photons, traced once), at the points the renderer queries: camera rays followed
 // through the stone to their first diffuse hit. pm's kd-tree against the grouped map, one
 // thread, the same points in the same order, so the ratio isolates the caustic lookup's share of
-// issue 5's render-pass bound. GPM_BENCH_CAUSTIC overrides the photon count.
+// issue 5's render-pass bound. BM_BrilliantCausticEstimate: per-sample estimates;
+// BM_BrilliantRegion: the grouped map's region alone (what pixel reuse asks at every sample);
+// BM_BrilliantPixelReuse: the render pass's caustic lookups with pixel reuse, per sample.
+// GPM_BENCH_CAUSTIC overrides the photon count.
 #include "engine/integrators/gpm/gpm_integrator.h"
 #include "engine/integrators/integrator.h"
 #include "engine/integrators/photon_map/photon_tracer.h"
+#include "engine/integrators/photon_map/pixel_reuse.h"
 #include "engine/scene/scene.h"
 #include "sceneformat/parser.h"
 
@@ -21,6 +25,12 @@ namespace {
 struct Query {
     Vec3f p, n;
 };
+// A sample of the pixel-reuse stream: its diffuse hit (or none) and whether it starts a pixel.
+struct Sample {
+    Vec3f p, n;
+    uint32_t facet;
+    bool hit, pixelStart, rowStart;
+};
 
 struct BrilliantMaps {
     SceneDesc desc;
@@ -29,6 +39,7 @@ struct BrilliantMaps {
     std::unique_ptr<KdTreeLookup> pm;
     GroupedPhotonMap gm;
     std::vector<Query> queries;
+    std::vector<Sample> samples;
 
     BrilliantMaps() {
         SceneParseResult r = parseSceneFile(std::string(GPM_SOURCE_DIR) + "/scenes/brilliant.yaml");
@@ -67,6 +78,26 @@ struct BrilliantMaps {
                     const Vec3f n = dot(c.wo, c.hit.ng) >= 0 ? c.hit.ng : -c.hit.ng;
                     queries.push_back({c.hit.p, n});
                 }
+        // Every sample of every pixel of every 8th row, as the render pass makes them (16 per
+        // pixel, the scene's setting), for the pixel-reuse loop.
+        const uint32_t spp = desc.render.spp;
+        for (int y = 0; y < h; y += 8)
+            for (int x = 0; x < w; ++x)
+                for (uint32_t s = 0; s < spp; ++s) {
+                    Rng rng = pixelRng(desc.render.seed, w, x, y, s);
+                    SampledWavelengths wl = sc.sampleWavelengths(rng.uniform());
+                    SpecularChain c =
+                        followSpecularChain(*scene, generateCameraRay(*scene, x, y, rng), wl, rng,
+                                            desc.render.maxDepth);
+                    Sample q{};
+                    q.pixelStart = s == 0, q.rowStart = s == 0 && x == 0;
+                    q.hit = c.diffuseHit && c.depth < desc.render.maxDepth;
+                    if (q.hit) {
+                        q.p = c.hit.p, q.facet = c.hit.facet;
+                        q.n = dot(c.wo, c.hit.ng) >= 0 ? c.hit.ng : -c.hit.ng;
+                    }
+                    samples.push_back(q);
+                }
     }
 };
 
@@ -76,12 +107,24 @@ BrilliantMaps& maps() {
 }
 
 // Arg 0: pm's kd-tree; 1: the grouped map as rendered.
-void BM_BrilliantCausticEstimate(benchmark::State& state) {
-    BrilliantMaps& m = maps();
-    const PhotonLookup& lookup =
-        state.range(0) == 0 ? static_cast<const PhotonLookup&>(*m.pm) : m.gm;
+const PhotonLookup& lookupFor(const BrilliantMaps& m, int64_t arg) {
+    return arg == 0 ? static_cast<const PhotonLookup&>(*m.pm) : m.gm;
+}
+EstimateSettings estimateSettings(const BrilliantMaps& m) {
     EstimateSettings es;
     es.nearest = m.desc.render.photons.nearest;
+    return es;
+}
+// Microseconds per item, `items` items per iteration.
+benchmark::Counter microsecondsEach(const benchmark::State& state, size_t items) {
+    return benchmark::Counter(double(state.iterations() * items) * 1e-6,
+                              benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+void BM_BrilliantCausticEstimate(benchmark::State& state) {
+    BrilliantMaps& m = maps();
+    const PhotonLookup& lookup = lookupFor(m, state.range(0));
+    const EstimateSettings es = estimateSettings(m);
     const GroupQueryCounters before = m.gm.counters();
     double sum = 0;
     for (auto _ : state) // one iteration: every pixel's query, in image order
@@ -99,11 +142,63 @@ void BM_BrilliantCausticEstimate(benchmark::State& state) {
         state.counters["boundary_per_query"] =
             double(after.boundaryTests - before.boundaryTests) / nq;
     }
-    state.counters["us_per_query"] =
-        benchmark::Counter(double(state.iterations() * m.queries.size()) * 1e-6,
-                           benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+    state.counters["us_per_query"] = microsecondsEach(state, m.queries.size());
 }
 BENCHMARK(BM_BrilliantCausticEstimate)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// What pixel reuse asks of the grouped map at every sample: its region (the struck groups with
+// their flux densities), alone, at the same points in the same order.
+void BM_BrilliantRegion(benchmark::State& state) {
+    BrilliantMaps& m = maps();
+    std::vector<PhotonLookup::RegionEntry> region;
+    const GroupQueryCounters before = m.gm.counters();
+    size_t total = 0;
+    for (auto _ : state)
+        for (const Query& q : m.queries) {
+            m.gm.region(q.p, q.n, region);
+            total += region.size();
+        }
+    benchmark::DoNotOptimize(total);
+    const GroupQueryCounters after = m.gm.counters();
+    const double nq = double(std::max<uint64_t>(1, after.queries - before.queries));
+    state.counters["entries_per_query"] = double(after.nodesVisited - before.nodesVisited) / nq;
+    state.counters["struck_per_query"] = double(after.groupsStruck - before.groupsStruck) / nq;
+    state.counters["us_per_query"] = microsecondsEach(state, m.queries.size());
+}
+BENCHMARK(BM_BrilliantRegion)->Unit(benchmark::kMillisecond);
+
+// The render pass's caustic lookups with pixel reuse (the scene's default, 0.1 of the radius):
+// every sample of every 8th row, each pixel's cache reset at its first sample and the search
+// hints at each row's, as renderPixels does. Arg 0: pm; 1: gpm. Per sample, reused or not.
+void BM_BrilliantPixelReuse(benchmark::State& state) {
+    BrilliantMaps& m = maps();
+    const PhotonLookup& lookup = lookupFor(m, state.range(0));
+    const EstimateSettings es = estimateSettings(m);
+    const float reuse = m.desc.render.photons.pixelReuse;
+    PixelEstimateCache cache;
+    uint64_t reused = 0, made = 0;
+    double sum = 0;
+    for (auto _ : state)
+        for (const Sample& q : m.samples) {
+            if (q.rowStart) resetSearchHints();
+            if (q.pixelStart) cache.reset();
+            if (!q.hit) continue;
+            sum += cache
+                       .get(lookup, reuse, q.p, q.n, q.facet, reused,
+                            [&] {
+                                ++made;
+                                return estimateRadianceDiffuse(lookup, q.p, q.n, Vec3f(0.8f), es);
+                            })
+                       .radiance.x;
+        }
+    benchmark::DoNotOptimize(sum);
+    const double it = double(state.iterations());
+    state.counters["samples"] = double(m.samples.size());
+    state.counters["estimates"] = double(made) / it;
+    state.counters["reused"] = double(reused) / it;
+    state.counters["us_per_sample"] = microsecondsEach(state, m.samples.size());
+}
+BENCHMARK(BM_BrilliantPixelReuse)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 } // namespace
 
 BENCHMARK_MAIN();
