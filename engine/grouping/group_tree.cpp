@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cfloat>
 #include <limits>
 
 namespace gpm {
@@ -190,7 +191,7 @@ void GroupedPhotonMap::absorbNoise(std::span<const Photon> photons, std::span<co
             std::vector<Photon> all = m_groups[g].tree.photons();
             all.insert(all.end(), extra[g].begin(), extra[g].end());
             m_groups[g].tree.build(std::move(all));
-            m_hdr[g].photons = uint32_t(m_groups[g].tree.size());
+            m_groupPhotons[g] = uint32_t(m_groups[g].tree.size());
         }
     });
     m_photonCount += m_absorbed.size();
@@ -198,6 +199,7 @@ void GroupedPhotonMap::absorbNoise(std::span<const Photon> photons, std::span<co
 
 void GroupedPhotonMap::buildFlux() {
     m_density.assign(m_groups.size(), 0.0f);
+    m_groupFlat.assign(m_groups.size(), GroupFlat{Vec3f(0, 0, 0), 0.0f});
     tbb::parallel_for(tbb::blocked_range<size_t>(0, m_groups.size(), 64), [&](const auto& r) {
         for (size_t gi = r.begin(); gi != r.end(); ++gi) {
             PhotonGroup& g = m_groups[gi];
@@ -207,6 +209,9 @@ void GroupedPhotonMap::buildFlux() {
                 std::max(g.moments[0], 1e-12 * double(g.radius) * double(g.radius) + 1e-30);
             m_density[gi] = float((g.flux.x + g.flux.y + g.flux.z) / (3.0 * area));
             g.flat = g.moments[0] > 0 ? Vec3f(g.flux * (1.0 / g.moments[0])) : Vec3f(0, 0, 0);
+            // area > 0 exactly when moments[0] > 0 (a tiny area must not round to none)
+            m_groupFlat[gi] = {g.flat,
+                               g.moments[0] > 0 ? std::max(float(g.moments[0]), FLT_MIN) : 0.0f};
         }
     });
 }
@@ -239,10 +244,11 @@ bool GroupedPhotonMap::accepts(uint32_t gi, const Vec3f& p, const Vec3f& n, Tall
                                bool skipBoundary) const {
     const GroupHeader& h = m_hdr[gi];
     // 1. the bounding sphere
-    if (lengthSquared(p - h.center) > h.radius2) return false;
+    if (lengthSquared(p - h.center) > h.radius * h.radius) return false;
     if (tally) ++tally->sphere;
-    // 2. the surface side: same orientation and on the group's plane (no leak through a wall)
-    float tol = h.planeTol + 1e-5f * (1 + maxComponent(vabs(p)));
+    // 2. the surface side: same orientation and on the group's plane (no leak through a wall);
+    // the plane's tolerance is planeTolerance x radius plus the query's float scale
+    float tol = m_settings.planeTolerance * h.radius + 1e-5f * (1 + maxComponent(vabs(p)));
     if (dot(h.normal, n) < m_settings.minNormalCos || std::abs(dot(p, h.normal) - h.planeD) > tol) {
         if (tally) ++tally->side;
         return false;
@@ -417,8 +423,9 @@ size_t GroupedPhotonMap::gatherFrom(std::span<const uint32_t> groups, const Vec3
     // spares two square roots per group; the cap only bounds a search that finds fewer than k.
     float reach2 = 0;
     for (uint32_t g : groups) {
-        held += m_hdr[g].photons;
-        reach2 = std::max(reach2, lengthSquared(p - m_hdr[g].center) + m_hdr[g].radius2);
+        held += m_groupPhotons[g];
+        reach2 = std::max(reach2,
+                          lengthSquared(p - m_hdr[g].center) + m_hdr[g].radius * m_hdr[g].radius);
     }
     reach2 *= 2 * (1 + 1e-5f);
     if (groups.size() == 1 && held > 4 * size_t(k)) {
@@ -504,6 +511,7 @@ bool GroupedPhotonMap::cellOf(const Vec3f& p, uint32_t& cell, uint32_t* sub) con
 
 void GroupedPhotonMap::buildGrid() {
     m_cellStart.clear(), m_cellGroups.clear(), m_cellInner.clear(), m_hdr.clear();
+    m_groupPhotons.clear();
     m_subIn.clear(), m_subOut.clear(), m_density.clear();
     if (m_groups.empty()) return;
     // Each group's box: its boundary outline lifted to 3-D, grown by the plane tolerance and
@@ -528,13 +536,11 @@ void GroupedPhotonMap::buildGrid() {
         g.boxMin = bmin, g.boxMax = bmax;
         lo = vmin(lo, bmin), hi = vmax(hi, bmax);
     }
-    m_hdr.resize(m_groups.size());
+    m_hdr.resize(m_groups.size()), m_groupPhotons.resize(m_groups.size());
     for (size_t i = 0; i < m_groups.size(); ++i) {
+        m_groupPhotons[i] = uint32_t(m_groups[i].tree.size());
         const PhotonGroup& g = m_groups[i];
-        m_hdr[i] = {g.boxMin, g.radius * g.radius,
-                    g.boxMax, m_settings.planeTolerance * g.radius,
-                    g.center, dot(g.boundary.plane().origin, g.normal),
-                    g.normal, uint32_t(g.tree.size())};
+        m_hdr[i] = {g.center, g.radius, g.normal, dot(g.boundary.plane().origin, g.normal)};
     }
     Vec3f ext = hi - lo;
     float big = std::max(maxComponent(ext), 1e-6f);
@@ -753,10 +759,6 @@ void GroupedPhotonMap::struckGroups(const Vec3f& p, const Vec3f& n, std::vector<
             const float in = m_cellInner[e];
             if (in < 0 && (m_subOut[e] & bit)) continue;
             uint32_t gi = m_cellGroups[e];
-            const GroupHeader& g = m_hdr[gi];
-            if (p.x < g.boxMin.x || p.y < g.boxMin.y || p.z < g.boxMin.z || p.x > g.boxMax.x ||
-                p.y > g.boxMax.y || p.z > g.boxMax.z)
-                continue;
             if (accepts(gi, p, n, &tally, in >= 0 || (m_subIn[e] & bit))) { // ascending lists
                 out.push_back(gi);
                 if (inners) inners->push_back(in);
@@ -853,16 +855,22 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
     thread_local std::vector<std::pair<uint32_t, float>> seen; // group, its coverage
     // Each group's share once per query: a slot per group (reset below), not a search of seen.
     thread_local std::vector<float> slot;
+    // p's inner distance per struck group (set for every struck group below: only those are read).
+    thread_local std::vector<float> innerBy;
     if (slot.size() < m_groups.size()) slot.resize(m_groups.size(), -1.0f);
+    if (innerBy.size() < m_groups.size()) innerBy.resize(m_groups.size(), -1.0f);
     large.clear(), seen.clear();
     out.photons.clear(), out.weight.clear();
-    out.summed = Vec3f(0, 0, 0), out.summedPhotons = 0;
+    out.summed = Vec3f(0, 0, 0), out.summedPhotons = 0, out.summedUsed = 0;
     out.radius2 = 0, out.coverage = 1;
     // How far p lies inside struck group q.struck[idx] by the grid's classification (< 0: not
     // proven; p may then lie in the edge test's tolerance band, outside the outline's loop).
     auto innerOf = [&](size_t idx) { return idx < q.inner.size() ? q.inner[idx] : -1.0f; };
-    for (uint32_t g : q.struck)
-        if (m_hdr[g].photons > k) large.push_back(g);
+    for (size_t si = 0; si < q.struck.size(); ++si) {
+        const uint32_t g = q.struck[si];
+        innerBy[g] = innerOf(si);
+        if (m_groupPhotons[g] > k) large.push_back(g);
+    }
     double covSum = 0;
     bool clamped = false;
     auto note = [&](float c, bool exact = false) { // exact shares are never clamped
@@ -884,7 +892,7 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
                 float best = -1;
                 uint32_t deepest = UINT32_MAX;
                 for (size_t si = 0; si < q.struck.size(); ++si)
-                    if (m_hdr[q.struck[si]].photons > k && innerOf(si) >= best)
+                    if (m_groupPhotons[q.struck[si]] > k && innerOf(si) >= best)
                         best = innerOf(si), deepest = q.struck[si];
                 bool whole = best > 0 && best * best >= r2;
                 if (!whole && deepest != UINT32_MAX) {
@@ -899,24 +907,35 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
             // holds 1 / share once the group's share is known).
             const float invR2 = r2 > 0 ? 1.0f / r2 : 0.0f, invArea = invR2 * kInvPi;
             const float invCu = 1.0f / cu;
+            Vec3f summed(0, 0, 0);
+            uint32_t used = 0;
             for (size_t i = 0; r2 > 0 && i < out.photons.size(); ++i) {
                 const GatheredPhoton& x = out.photons[i];
                 float w = x.d2 < r2 ? kernelProfile(kernel, x.d2 * invR2) * invArea : 0.0f;
                 if (exhausted && !(x.d2 < r2)) w = invArea;
                 if (w == 0) { // the farthest photon (it sets r): no share needed for it
                     out.weight[i] = 0;
+                    if (out.lambertian) used += dot(x.photon->incident(), n) > 0;
                     continue;
                 }
                 float ic = m_settings.perGroupCoverage ? slot[x.source] : invCu;
                 if (ic < 0) {
-                    auto it = std::lower_bound(q.struck.begin(), q.struck.end(), x.source);
-                    const float c = groupCoverage(x.source, p, n, r2, kernel,
-                                                  innerOf(size_t(it - q.struck.begin())));
+                    const float c = groupCoverage(x.source, p, n, r2, kernel, innerBy[x.source]);
                     seen.push_back({x.source, c});
                     ic = slot[x.source] = 1.0f / c;
                     note(c);
                 }
                 out.weight[i] = w * ic;
+                if (out.lambertian && dot(x.photon->incident(), n) > 0) {
+                    summed += x.photon->relativePower() * out.weight[i];
+                    ++used;
+                }
+            }
+            if (out.lambertian) { // summed here: estimateFromWeighted has no photon left to read
+                out.summed += summed;
+                out.summedPhotons += uint32_t(out.photons.size());
+                out.summedUsed += used;
+                out.photons.clear(), out.weight.clear();
             }
         }
     }
@@ -926,13 +945,14 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
     const bool capped = maxDist2 < INFINITY;
     for (size_t si = 0; si < q.struck.size(); ++si) {
         const uint32_t g = q.struck[si];
-        if (m_hdr[g].photons > k) continue;
-        const PhotonGroup& grp = m_groups[g];
-        const bool flat = !capped && grp.moments[0] > 0;
+        if (m_groupPhotons[g] > k) continue;
+        const GroupFlat& gf = m_groupFlat[g];
+        const bool flat = !capped && gf.area > 0;
         // The disk holding the whole group: the weights' disk, and the estimate's radius (stats,
         // pixel reuse) when no large group set one.
         float r2 = 0;
         if (!flat || large.empty()) {
+            const PhotonGroup& grp = m_groups[g];
             const Vec2f qp = grp.boundary.plane().project(p);
             const float reach = std::sqrt(dot(qp, qp)) + grp.outlineReach;
             r2 = reach * reach * (1 + 1e-4f);
@@ -942,9 +962,11 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
             // weighs the hull's corner photons least (they lie farthest from every q inside),
             // and the group kept only 75-87 % of its flux (docs/gpm.md, 8).
             note(1.0f, true);
-            out.summed += grp.flat;
-            out.summedPhotons += m_hdr[g].photons;
+            out.summed += gf.flat;
+            out.summedPhotons += m_groupPhotons[g];
+            out.summedUsed += m_groupPhotons[g];
         } else if (r2 > 0) {
+            const PhotonGroup& grp = m_groups[g];
             const float c = groupCoverage(g, p, n, r2, kernel, innerOf(si));
             note(c);
             for (const Photon& ph : grp.tree.photons()) {
@@ -972,7 +994,8 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
 size_t GroupedPhotonMap::memoryBytes() const {
     size_t b = m_nodes.capacity() * sizeof(Node) + m_groups.capacity() * sizeof(PhotonGroup) +
                m_shared.bytes() + m_slotGroup.capacity() * 4 +
-               m_hdr.capacity() * sizeof(GroupHeader) +
+               m_hdr.capacity() * sizeof(GroupHeader) + m_groupPhotons.capacity() * 4 +
+               m_groupFlat.capacity() * sizeof(GroupFlat) +
                (m_cellStart.capacity() + m_cellGroups.capacity() + m_cellInner.capacity()) * 4 +
                (m_subIn.capacity() + m_subOut.capacity()) * 8;
     for (auto& g : m_groups) b += g.tree.bytes() + g.boundary.memoryBytes();

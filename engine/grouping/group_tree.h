@@ -186,18 +186,24 @@ private:
     GroupQueryCounters& localCounters() const;
     bool accepts(uint32_t group, const Vec3f& p, const Vec3f& n, Tally* tally,
                  bool skipBoundary = false) const;
-    // What the hot tests read of a group, in one cache line (PhotonGroup itself spans several).
-    struct alignas(64) GroupHeader {
-        Vec3f boxMin;
-        float radius2; // bounding sphere radius²
-        Vec3f boxMax;
-        float planeTol; // planeTolerance × radius (the query adds its own float-scale term)
+    // What the hot tests read of a group: half a cache line (PhotonGroup spans six). The box is
+    // left out: it only filtered, and every point the tests accept lies in it.
+    struct alignas(32) GroupHeader {
         Vec3f center;
-        float planeD; // dot(plane origin, normal)
+        float radius; // bounding sphere
         Vec3f normal;
-        uint32_t photons;
+        float planeD; // dot(plane origin, normal)
     };
     std::vector<GroupHeader> m_hdr;
+    // What gatherWeighted reads of every struck group, packed (PhotonGroup spans six cache lines
+    // and a query strikes ~30 groups on the brilliant): photons (absorbed noise included), and a
+    // small group's flat estimate with its boundary's area (PhotonGroup::flat, moments[0]).
+    struct GroupFlat {
+        Vec3f flat;
+        float area;
+    };
+    std::vector<uint32_t> m_groupPhotons;
+    std::vector<GroupFlat> m_groupFlat;
     std::vector<float> m_density; // grey flux / boundary area per group (region weights)
     void buildFlux();             // PhotonGroup::flux and m_density, after absorbNoise
     void absorbNoise(std::span<const Photon> photons, std::span<const Vec3f> normals,
@@ -243,7 +249,7 @@ private:
     // m_slotGroup[slot] is the group of the photon at that slot (the second layer's search,
     // filtered by the struck groups).
     void buildShared();
-    bool inShared(uint32_t g) const { return m_hdr[g].photons > m_settings.sharedMinPhotons; }
+    bool inShared(uint32_t g) const { return m_groupPhotons[g] > m_settings.sharedMinPhotons; }
     PhotonKdTree m_shared;
     std::vector<uint32_t> m_slotGroup;
     // The coverage patterns, one per KernelKind: unit-disk points of equal kernel mass.

@@ -111,3 +111,51 @@ TEST(Coverage, ExactIntegralsUseTheEstimatesKernelProfiles) {
         }
     }
 }
+
+// A Lambertian receiver's estimate is summed in the grouped map's own pass over the photons
+// (WeightedGather::lambertian); it must equal the general two-pass estimate: the same photons
+// found and used (those arriving from below are found but not used), the same disk, the same
+// radiance up to float summation order.
+TEST(Coverage, LambertianSinglePassMatchesTwoPasses) {
+    std::vector<Photon> photons;
+    std::vector<Vec3f> normals;
+    HistorySet histories;
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<float> u(0, 1);
+    // Two overlapping groups on the floor; a tenth of the photons arrive from below the floor's
+    // lit side (dot(wi, n) < 0) and must not count.
+    for (uint32_t i = 0; i < 40000; ++i) {
+        const bool second = i % 3 == 0;
+        const float x = second ? 0.4f + 0.6f * u(rng) : 0.8f * u(rng), z = u(rng);
+        Photon ph = photonAt({x, 0, z}, i);
+        ph.setRelativePower({0.5f + u(rng), 1, 0.25f});
+        if (i % 10 == 0) ph.direction = encodeOctahedral(normalize(Vec3f(0.3f, -1, 0)));
+        photons.push_back(ph);
+        normals.push_back({0, 1, 0});
+        histories.add({0, second ? 9u : 7u, 0});
+    }
+    const Clustering clustering = clusterHistories(histories, 3);
+    GroupedPhotonMap map;
+    map.build(photons, normals, clustering, 1.0f, GroupMapSettings{});
+    ASSERT_EQ(map.groups().size(), 2u);
+    EstimateSettings es;
+    es.nearest = 50;
+    const Vec3f albedo(0.7f, 0.5f, 0.3f), f = albedo * kInvPi;
+    int compared = 0, belowSeen = 0;
+    for (int i = 0; i < 400; ++i) {
+        const Vec3f q(1.05f * u(rng) - 0.02f, 0, 1.05f * u(rng) - 0.02f);
+        const RadianceEstimate one = estimateRadianceDiffuse(map, q, {0, 1, 0}, albedo, es);
+        // The same constant BSDF, not declared constant: the two-pass path.
+        const RadianceEstimate two =
+            estimateRadiance(map, q, {0, 1, 0}, es, [&](const Vec3f&) { return f; });
+        EXPECT_EQ(one.found, two.found) << i;
+        EXPECT_EQ(one.used, two.used) << i;
+        EXPECT_EQ(one.radius2, two.radius2) << i;
+        for (int c = 0; c < 3; ++c)
+            EXPECT_NEAR(one.radiance[c], two.radiance[c], 1e-5f * (1 + two.radiance[c])) << i;
+        compared += two.found > 0;
+        belowSeen += two.used < two.found;
+    }
+    EXPECT_GT(compared, 350);
+    EXPECT_GT(belowSeen, 300); // the side filter was exercised
+}

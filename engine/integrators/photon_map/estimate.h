@@ -139,13 +139,18 @@ size_t nearestWithHint(const void* owner, uint32_t k, float maxDist2,
 
 // Photons with their own kernel weights (PhotonLookup::gatherWeighted).
 struct WeightedGather {
+    // Set by the caller: its BSDF is constant (a Lambertian receiver, what the render pass
+    // estimates at), so the lookup may sum every photon arriving from the query's side into
+    // `summed` itself and leave `photons` empty: one pass over the photons instead of two.
+    bool lambertian = false;
     std::vector<GatheredPhoton> photons;
     std::vector<float> weight;
     // Photons the lookup summed itself (Σ relative power × weight, RGB; a grouped map's small
-    // groups), evaluated at wi = the surface normal: exact for the Lambertian receivers the
-    // render pass estimates at.
+    // groups, and with `lambertian` every photon), evaluated at wi = the surface normal: exact
+    // for the Lambertian receivers the render pass estimates at. summedPhotons: how many were
+    // found; summedUsed: of those, how many arrived from the query's side.
     Vec3f summed{0, 0, 0};
-    uint32_t summedPhotons = 0;
+    uint32_t summedPhotons = 0, summedUsed = 0;
     float radius2 = 0;
     float coverage = 1; // the photons' mean covered share (statistics)
 };
@@ -259,7 +264,7 @@ RadianceEstimate estimateFromWeighted(const WeightedGather& g, float powerScale,
                                       Bsdf&& bsdf) {
     RadianceEstimate est;
     est.found = uint32_t(g.photons.size()) + g.summedPhotons;
-    est.used = g.summedPhotons;
+    est.used = g.summedUsed;
     est.radius2 = g.radius2;
     est.coverage = g.coverage;
     Vec3f sum(0, 0, 0);
@@ -276,12 +281,15 @@ RadianceEstimate estimateFromWeighted(const WeightedGather& g, float powerScale,
 }
 
 // Gathers through `lookup` and estimates (thread-local scratch; safe to call from any thread).
+// constantBsdf: bsdf(wi) is the same for every wi (WeightedGather::lambertian).
 template <typename Bsdf>
 RadianceEstimate estimateRadiance(const PhotonLookup& lookup, const Vec3f& p, const Vec3f& n,
-                                  const EstimateSettings& s, Bsdf&& bsdf) {
+                                  const EstimateSettings& s, Bsdf&& bsdf,
+                                  bool constantBsdf = false) {
     thread_local std::vector<GatheredPhoton> scratch;
     thread_local WeightedGather weighted;
     if (lookup.empty() || s.nearest == 0) return {};
+    weighted.lambertian = constantBsdf;
     float maxD2 =
         s.maxRadius > 0 ? s.maxRadius * s.maxRadius : std::numeric_limits<float>::infinity();
     if (lookup.gatherWeighted(p, n, s.nearest, maxD2, s.kernel, weighted))
@@ -301,7 +309,8 @@ inline RadianceEstimate estimateRadianceDiffuse(const PhotonLookup& lookup, cons
                                                 const Vec3f& n, const Vec3f& albedo,
                                                 const EstimateSettings& s) {
     Vec3f f = albedo * kInvPi;
-    return estimateRadiance(lookup, p, n, s, [&](const Vec3f&) { return f; });
+    return estimateRadiance(
+        lookup, p, n, s, [&](const Vec3f&) { return f; }, true);
 }
 
 } // namespace gpm
