@@ -8,11 +8,10 @@
 
 namespace gpm {
 
-// Pixel reuse (docs/photon-mapping.md): the samples of one pixel share a photon estimate made on
-// the same facet and side, within `reuse` of its radius (grouped maps: with nearly the same
-// struck groups, regionSimilarity). The
-// kernel is hundreds of pixel footprints wide, so the estimate barely changes over one pixel;
-// a pixel's 16 samples then cost about one k-NN search instead of 16.
+// The samples of one pixel share a photon estimate made on the same facet and side, within
+// `reuse` of its radius (grouped maps: with nearly the same struck groups, regionSimilarity). The
+// kernel is hundreds of pixel footprints wide, so the estimate barely changes over one pixel; a
+// pixel's 16 samples then cost about one k-NN search instead of 16.
 class PixelEstimateCache {
 public:
     static constexpr int kSlots = 8;
