@@ -44,8 +44,9 @@ run_target() {
   local rc=0
   # Targets clean their temp folders on exit, but not after a crash: keep them in the build dir.
   local tmp="$BUILD/tmp/$t"
+  case "$tmp" in /*) ;; *) tmp="$PWD/$tmp" ;; esac # GPM_FUZZ_BUILD_DIR may be absolute
   rm -rf "$tmp" && mkdir -p "$tmp"
-  TMPDIR="$PWD/$tmp" \
+  TMPDIR="$tmp" \
   LSAN_OPTIONS=suppressions="$PWD/fuzz/lsan.supp" \
   ASAN_OPTIONS=abort_on_error=0:detect_stack_use_after_return=0 \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
