@@ -6,11 +6,15 @@
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 
 #include <algorithm>
+#include <charconv>
+#include <climits>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <iterator>
 #include <map>
 #include <mutex>
 #include <set>
@@ -53,7 +57,7 @@ std::ostringstream& omerrCapture() {
     return *capture;
 }
 
-// Bytes one PLY scalar takes in binary files; 0 for an unknown type name.
+// PLY scalar types: bytes in binary files (0 for an unknown name), and whether integral.
 int plyTypeBytes(const std::string& t) {
     if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
     if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
@@ -63,50 +67,108 @@ int plyTypeBytes(const std::string& t) {
     if (t == "double" || t == "float64") return 8;
     return 0;
 }
+bool plyTypeIntegral(const std::string& t) {
+    return t.find("float") == std::string::npos && t != "double";
+}
 
 struct PlyProperty {
-    bool list = false;
+    std::string name;
+    std::string type;      // scalar type, or the list's item type
     std::string countType; // list only
-    int bytes = 0;         // scalar size, or the list item size
+    bool list = false;
 };
 struct PlyElement {
+    std::string name;
     unsigned long long count = 0;
     std::vector<PlyProperty> props;
 };
 
-// A binary list count of type `type` (signed types may be negative: refused by the caller).
-bool readPlyCount(std::istream& in, const std::string& type, bool bigEndian, long long& v) {
-    int n = plyTypeBytes(type);
-    unsigned char b[8] = {};
-    if (n == 0 || n > 4 || type.find("float") != std::string::npos) return false;
-    if (!in.read(reinterpret_cast<char*>(b), n)) return false;
-    uint64_t u = 0;
-    for (int i = 0; i < n; ++i) u |= uint64_t(b[bigEndian ? n - 1 - i : i]) << (8 * i);
-    const bool isSigned = type[0] != 'u';
-    if (isSigned && (u >> (8 * n - 1)))
-        v = (long long)u - (1ll << (8 * n));
-    else
-        v = (long long)u;
-    return true;
+// Reads the values after a PLY header as the spec defines them: whitespace-separated numbers
+// (ascii) or packed scalars of the declared types and byte order (binary).
+class PlyValueReader {
+public:
+    PlyValueReader(const std::string& data, size_t pos, bool ascii, bool bigEndian)
+        : m_data(data), m_pos(pos), m_ascii(ascii), m_bigEndian(bigEndian) {}
+
+    // The next value of type `type`; false at the end of the data or on a malformed number.
+    bool next(const std::string& type, double& v) {
+        if (m_ascii) return nextToken(plyTypeIntegral(type), v);
+        const int n = plyTypeBytes(type);
+        if (m_data.size() - m_pos < size_t(n)) return false;
+        uint64_t u = 0;
+        for (int i = 0; i < n; ++i)
+            u |= uint64_t(uint8_t(m_data[m_pos + size_t(i)]))
+                 << (8 * (m_bigEndian ? n - 1 - i : i));
+        m_pos += size_t(n);
+        if (type == "float" || type == "float32") {
+            float f;
+            uint32_t w = uint32_t(u);
+            std::memcpy(&f, &w, 4);
+            v = f;
+        } else if (type == "double" || type == "float64") {
+            std::memcpy(&v, &u, 8);
+        } else if (type[0] == 'u') {
+            v = double(u);
+        } else {
+            v = double(int64_t(u << (64 - 8 * n)) >> (64 - 8 * n)); // sign-extend
+        }
+        return true;
+    }
+
+private:
+    bool nextToken(bool integral, double& v) {
+        auto space = [](char c) {
+            return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v';
+        };
+        while (m_pos < m_data.size() && space(m_data[m_pos])) ++m_pos;
+        size_t end = m_pos;
+        while (end < m_data.size() && !space(m_data[end])) ++end;
+        if (end == m_pos) return false;
+        const char *first = m_data.data() + m_pos, *last = m_data.data() + end;
+        m_pos = end;
+        if (integral) {
+            long long i = 0;
+            auto r = std::from_chars(first, last, i);
+            v = double(i);
+            return r.ec == std::errc() && r.ptr == last;
+        }
+        auto r = std::from_chars(first, last, v);
+        return r.ec == std::errc() && r.ptr == last;
+    }
+
+    const std::string& m_data;
+    size_t m_pos;
+    bool m_ascii, m_bigEndian;
+};
+
+void appendLe32(std::string& out, uint32_t w) {
+    for (int i = 0; i < 4; ++i) out.push_back(char((w >> (8 * i)) & 0xff));
 }
 
-// OpenMesh's PLY reader loops forever on some broken headers, dereferences a missing element
-// for a property declared before any element, reserves whatever counts the header claims and
-// reads a list of whatever length a list count says, past the end of the file: check the header,
-// then walk the data (ascii tokens or binary sizes) and refuse anything that does not fit.
-bool plyHeaderOk(const std::string& path, std::string& why) {
-    std::ifstream in(path, std::ios::binary);
+// OpenMesh's PLY reader cannot be trusted with a file as written: it parses the header word by
+// word (an obj_info line's text becomes keywords, e.g. a bogus "element vertex 200000000" that
+// it then allocates), skips list properties outside faces by one item, reads coordinates of
+// integer types as nothing, trusts list counts past the end of the data and reserves whatever
+// counts the header claims. So the file is read here, by the spec, with every count checked
+// against the data it has; OpenMesh gets only a canonical copy (float x y z, int-indexed face
+// lists, binary little-endian) whose walk cannot diverge, and builds the mesh from that.
+bool plyToCanonical(const std::string& path, std::string& canonical, std::string& why) {
+    std::ifstream file(path, std::ios::binary);
+    std::string data((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+    size_t pos = 0;
     std::string line;
     int n = 0;
-    bool format = false, ascii = false, bigEndian = false;
+    bool format = false, ascii = false, bigEndian = false, header = false;
     std::vector<PlyElement> elements;
-    std::set<std::string> names;
     auto bad = [&](const std::string& what) {
         why = "bad PLY header line " + std::to_string(n) + ": " + what + " (\"" + line + "\")";
         return false;
     };
-    bool header = false;
-    while (std::getline(in, line) && n++ < 10000) {
+    while (pos < data.size() && n++ < 10000) {
+        size_t eol = data.find('\n', pos);
+        if (eol == std::string::npos) eol = data.size();
+        line = data.substr(pos, std::min<size_t>(eol - pos, 4096));
+        pos = std::min(eol + 1, data.size());
         if (!line.empty() && line.back() == '\r') line.pop_back();
         std::istringstream ls(line);
         std::string word;
@@ -135,24 +197,24 @@ bool plyHeaderOk(const std::string& path, std::string& why) {
             if (name.empty() || num.empty() || !extra.empty() ||
                 num.find_first_not_of("0123456789") != std::string::npos || num.size() > 12)
                 return bad("expected \"element NAME COUNT\"");
-            elements.push_back({std::stoull(num), {}});
-            names.insert(name);
+            for (const PlyElement& e : elements)
+                if (e.name == name) return bad("element \"" + name + "\" declared twice");
+            elements.push_back({name, std::stoull(num), {}});
         } else if (word == "property") {
             if (elements.empty()) return bad("property before any element");
-            std::string type, itemType, name, extra;
-            ls >> type;
             PlyProperty p;
-            if (type == "list") {
+            std::string extra;
+            ls >> p.type;
+            if (p.type == "list") {
                 p.list = true;
-                ls >> p.countType >> itemType >> name >> extra;
-                p.bytes = plyTypeBytes(itemType);
-                if (plyTypeBytes(p.countType) == 0 || p.bytes == 0 || name.empty() ||
-                    !extra.empty())
-                    return bad("expected \"property list COUNT_TYPE ITEM_TYPE NAME\"");
+                ls >> p.countType >> p.type >> p.name >> extra;
+                if (plyTypeBytes(p.countType) == 0 || !plyTypeIntegral(p.countType) ||
+                    plyTypeBytes(p.type) == 0 || p.name.empty() || !extra.empty())
+                    return bad("expected \"property list COUNT_TYPE ITEM_TYPE NAME\" with an "
+                               "integer COUNT_TYPE");
             } else {
-                ls >> name >> extra;
-                p.bytes = plyTypeBytes(type);
-                if (p.bytes == 0 || name.empty() || !extra.empty())
+                ls >> p.name >> extra;
+                if (plyTypeBytes(p.type) == 0 || p.name.empty() || !extra.empty())
                     return bad("expected \"property TYPE NAME\"");
             }
             elements.back().props.push_back(p);
@@ -162,42 +224,101 @@ bool plyHeaderOk(const std::string& path, std::string& why) {
     }
     if (!header) return why = "PLY header has no end_header", false;
     if (!format) return why = "PLY header without a format line", false;
-    if (!names.count("vertex") || !names.count("face"))
-        return why = "PLY header without \"element vertex\" and \"element face\"", false;
 
-    // Every element must fit in what follows the header; each unit needs at least one byte.
-    std::error_code ec;
-    long double left = (long double)std::filesystem::file_size(path, ec) - (long double)in.tellg();
+    // Where the vertex coordinates and the face lists are among their elements' properties.
+    const PlyElement *vertex = nullptr, *face = nullptr;
+    int coord[3] = {-1, -1, -1}, indices = -1;
+    for (const PlyElement& e : elements) {
+        if (e.name == "vertex") vertex = &e;
+        if (e.name == "face") face = &e;
+    }
+    if (!vertex || !face)
+        return why = "PLY header without \"element vertex\" and \"element face\"", false;
+    for (size_t i = 0; i < vertex->props.size(); ++i)
+        for (int a = 0; a < 3; ++a)
+            if (!vertex->props[i].list && vertex->props[i].name == std::string(1, char('x' + a)))
+                coord[a] = int(i);
+    for (size_t i = 0; i < face->props.size(); ++i)
+        if (face->props[i].list &&
+            (face->props[i].name == "vertex_indices" || face->props[i].name == "vertex_index"))
+            indices = int(i);
+    if (coord[0] < 0 || coord[1] < 0 || coord[2] < 0)
+        return why = "PLY vertex element without scalar properties x, y and z", false;
+    if (indices < 0 || !plyTypeIntegral(face->props[size_t(indices)].type))
+        return why = "PLY face element without an integer list \"vertex_indices\"", false;
+
+    // Every value takes at least one byte, so no element may claim more values than bytes left:
+    // this bounds what is reserved below by the file's size.
+    const long double left = (long double)(data.size() - pos);
     long double need = 0;
-    for (auto& e : elements) need += (long double)e.count * (long double)e.props.size();
+    for (const PlyElement& e : elements) need += (long double)e.count * (long double)e.props.size();
     if (need > left) return why = "PLY header declares more elements than the file holds", false;
-    const char* truncated = "PLY data ends before the elements its header declares";
-    for (auto& e : elements)
+
+    std::vector<float> xyz;
+    std::vector<uint32_t> faceData; // per face: count, then indices
+    xyz.reserve(size_t(vertex->count) * 3);
+    PlyValueReader values(data, pos, ascii, bigEndian);
+    double v = 0;
+    for (const PlyElement& e : elements) {
+        if (e.props.empty()) continue; // nothing to read, however large its count
+        const bool isVertex = &e == vertex, isFace = &e == face;
+        const std::string where = "PLY " + e.name + " ";
         for (unsigned long long i = 0; i < e.count; ++i)
-            for (auto& p : e.props) {
-                long long len = 1;
-                if (ascii) {
-                    std::string tok;
-                    if (p.list) {
-                        if (!(in >> tok)) return why = truncated, false;
-                        char* end = nullptr;
-                        len = std::strtoll(tok.c_str(), &end, 10);
-                        if (*end != '\0' || len < 0)
-                            return why = "PLY list length \"" + tok + "\" is not a count", false;
+            for (size_t k = 0; k < e.props.size(); ++k) {
+                const PlyProperty& p = e.props[k];
+                auto truncated = [&] {
+                    why = where + std::to_string(i) + ": property \"" + p.name +
+                          "\" missing or not a " + (p.list ? "list" : p.type) + " value";
+                    return false;
+                };
+                if (!p.list) {
+                    if (!values.next(p.type, v)) return truncated();
+                    if (isVertex)
+                        for (int a = 0; a < 3; ++a)
+                            if (coord[a] == int(k)) xyz.push_back(float(v));
+                    continue;
+                }
+                if (!values.next(p.countType, v)) return truncated();
+                if (v < 0)
+                    return why = where + std::to_string(i) + ": list \"" + p.name +
+                                 "\" has a negative length",
+                           false;
+                const auto len = (unsigned long long)v;
+                const bool keep = isFace && int(k) == indices;
+                if (keep) faceData.push_back(uint32_t(len));
+                for (unsigned long long j = 0; j < len; ++j) {
+                    if (!values.next(p.type, v)) return truncated();
+                    if (keep) {
+                        if (v < 0 || v > double(INT32_MAX))
+                            return why = where + std::to_string(i) + ": vertex index " +
+                                         std::to_string((long long)v) + " out of range",
+                                   false;
+                        faceData.push_back(uint32_t(v));
                     }
-                    for (long long k = 0; k < len; ++k)
-                        if (!(in >> tok)) return why = truncated, false;
-                } else {
-                    if (p.list && (!readPlyCount(in, p.countType, bigEndian, len) || len < 0))
-                        return why = "PLY list count unreadable or negative", false;
-                    long double bytes = (long double)len * p.bytes;
-                    auto pos = in.tellg();
-                    if (pos < 0 || bytes > (long double)std::filesystem::file_size(path, ec) -
-                                               (long double)pos)
-                        return why = truncated, false;
-                    in.seekg(std::streamoff(bytes), std::ios::cur);
                 }
             }
+        // The vertex coordinates in x, y, z order whatever order the header gives them.
+        if (isVertex && !(coord[0] < coord[1] && coord[1] < coord[2])) {
+            int order[3] = {0, 1, 2};
+            std::sort(order, order + 3, [&](int a, int b) { return coord[a] < coord[b]; });
+            for (size_t b = 0; b < xyz.size(); b += 3) {
+                float in[3] = {xyz[b], xyz[b + 1], xyz[b + 2]};
+                for (int s = 0; s < 3; ++s) xyz[b + size_t(order[s])] = in[s];
+            }
+        }
+    }
+
+    canonical =
+        "ply\nformat binary_little_endian 1.0\nelement vertex " + std::to_string(vertex->count) +
+        "\nproperty float x\nproperty float y\nproperty float z\nelement face " +
+        std::to_string(face->count) + "\nproperty list int int vertex_indices\nend_header\n";
+    canonical.reserve(canonical.size() + xyz.size() * 4 + faceData.size() * 4);
+    for (float f : xyz) {
+        uint32_t w;
+        std::memcpy(&w, &f, 4);
+        appendLe32(canonical, w);
+    }
+    for (uint32_t w : faceData) appendLe32(canonical, w);
     return true;
 }
 
@@ -347,8 +468,8 @@ MeshLoadResult loadMeshFile(const std::string& path) {
                            "\" (use .obj, .ply, .off or .stl)");
         return r;
     }
-    std::string why;
-    if (ext == ".ply" && !plyHeaderOk(path, why)) {
+    std::string why, canonicalPly;
+    if (ext == ".ply" && !plyToCanonical(path, canonicalPly, why)) {
         r.errors.push_back("cannot read mesh file: " + why);
         return r;
     }
@@ -369,7 +490,12 @@ MeshLoadResult loadMeshFile(const std::string& path) {
         log.str("");
         log.clear();
         OpenMesh::IO::Options opt;
-        read = OpenMesh::IO::read_mesh(om, path, opt);
+        if (ext == ".ply") {
+            std::istringstream canonical(std::move(canonicalPly));
+            read = OpenMesh::IO::read_mesh(om, canonical, ".ply", opt);
+        } else {
+            read = OpenMesh::IO::read_mesh(om, path, opt);
+        }
         ::omerr().flush();
         msgs = log.str();
         log.str("");

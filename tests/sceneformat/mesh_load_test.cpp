@@ -3,6 +3,8 @@
 
 #include "sceneformat/mesh_load.h"
 
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <unistd.h>
@@ -129,4 +131,142 @@ TEST(MeshLoad, StanfordBunny) {
     EXPECT_GT(r.signedVolume, 7e-4);
     EXPECT_FALSE(r.windsInward);
     EXPECT_FALSE(mentionsInward(r));
+}
+
+namespace {
+// A PLY file written to a temp folder; the header and data are given as they go in the file.
+struct TempPly {
+    std::filesystem::path path;
+    explicit TempPly(const std::string& bytes) {
+        path =
+            std::filesystem::temp_directory_path() /
+            ("gpm_ply_" + std::to_string(::getpid()) + "_" + std::to_string(counter()++) + ".ply");
+        std::ofstream(path, std::ios::binary) << bytes;
+    }
+    ~TempPly() { std::filesystem::remove(path); }
+    static int& counter() {
+        static int c = 0;
+        return c;
+    }
+};
+
+const char* kTetraFaces = "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+
+std::string le32(uint32_t w) {
+    std::string s(4, '\0');
+    for (int i = 0; i < 4; ++i) s[size_t(i)] = char((w >> (8 * i)) & 0xff);
+    return s;
+}
+std::string be64(double d) {
+    uint64_t u;
+    std::memcpy(&u, &d, 8);
+    std::string s(8, '\0');
+    for (int i = 0; i < 8; ++i) s[size_t(i)] = char((u >> (8 * (7 - i))) & 0xff);
+    return s;
+}
+} // namespace
+
+// OpenMesh's own reader takes an obj_info line's words as header keywords: this one would
+// declare 200 million vertices (fuzz_mesh_ply ran out of memory on such a file). By the spec
+// the line is a comment, and the file is a tetrahedron.
+TEST(MeshLoad, PlyObjInfoTextIsNotParsedAsHeader) {
+    TempPly f(std::string("ply\nformat ascii 1.0\nobj_info element vertex 200000000\n") +
+              "element vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+              "element face 4\nproperty list uchar int vertex_indices\nend_header\n"
+              "0 0 0\n1 0 0\n0 1 0\n0 0 1\n" +
+              kTetraFaces);
+    MeshLoadResult r = loadMeshFile(f.path.string());
+    ASSERT_TRUE(r.ok()) << (r.errors.empty() ? "" : r.errors[0]);
+    EXPECT_EQ(r.mesh.positions.size(), 4u);
+    EXPECT_EQ(r.mesh.triangleCount(), 4u);
+    EXPECT_NEAR(signedVolume(r.mesh), 1.0 / 6, 1e-6);
+}
+
+// What OpenMesh's reader misreads, read by the spec: coordinates of an integer type, in z, y, x
+// order, a list property on the vertices and another on the faces before the indices.
+TEST(MeshLoad, PlyPropertiesAreReadByTheSpec) {
+    TempPly ascii(std::string("ply\nformat ascii 1.0\ncomment any text\nelement vertex 4\n") +
+                  "property int z\nproperty list uchar float extra\nproperty short y\n"
+                  "property int x\nelement face 4\nproperty list uchar float uv\n"
+                  "property list uchar uint vertex_indices\nend_header\n"
+                  "0 2 9 9 0 0\n0 0 0 2\n0 1 .5 2 0\n2 3 7 8 9 0 0\n" +
+                  "0 3 0 2 1\n1 5 3 0 1 3\n0 3 0 3 2\n2 1 1 3 1 2 3\n");
+    MeshLoadResult r = loadMeshFile(ascii.path.string());
+    ASSERT_TRUE(r.ok()) << (r.errors.empty() ? "" : r.errors[0]);
+    ASSERT_EQ(r.mesh.positions.size(), 4u);
+    EXPECT_EQ(r.mesh.positions[1], Vec3f(2, 0, 0));
+    EXPECT_EQ(r.mesh.positions[2], Vec3f(0, 2, 0));
+    EXPECT_EQ(r.mesh.positions[3], Vec3f(0, 0, 2));
+    EXPECT_EQ(r.mesh.triangleCount(), 4u);
+    EXPECT_NEAR(signedVolume(r.mesh), 8.0 / 6, 1e-6);
+
+    // The same tetrahedron, binary big-endian with double coordinates and a 32-bit list count.
+    std::string body;
+    const double pts[4][3] = {{0, 0, 0}, {2, 0, 0}, {0, 2, 0}, {0, 0, 2}};
+    for (auto& p : pts)
+        for (double c : p) body += be64(c);
+    const int faces[4][3] = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+    for (auto& t : faces) {
+        body += std::string("\0\0\0\3", 4);
+        for (int i : t) body += std::string("\0\0\0", 3) + char(i);
+    }
+    TempPly binary(std::string("ply\nformat binary_big_endian 1.0\nelement vertex 4\n") +
+                   "property double x\nproperty double y\nproperty double z\nelement face 4\n"
+                   "property list uint int vertex_indices\nend_header\n" +
+                   body);
+    MeshLoadResult b = loadMeshFile(binary.path.string());
+    ASSERT_TRUE(b.ok()) << (b.errors.empty() ? "" : b.errors[0]);
+    EXPECT_EQ(b.mesh.positions[3], Vec3f(0, 0, 2));
+    EXPECT_NEAR(signedVolume(b.mesh), 8.0 / 6, 1e-6);
+}
+
+// Counts the data cannot hold are refused before anything is allocated for them.
+TEST(MeshLoad, PlyCountsBeyondTheDataAreErrors) {
+    const std::string head = "ply\nformat binary_little_endian 1.0\nelement vertex 3\n"
+                             "property float x\nproperty float y\nproperty float z\n";
+    std::string verts;
+    for (int i = 0; i < 9; ++i) verts += le32(i == 3 || i == 7 ? 0x3f800000u : 0u);
+    struct Case {
+        const char* what;
+        std::string file;
+        const char* error;
+    } cases[] = {
+        {"list longer than the file",
+         head + "element face 1\nproperty list int int vertex_indices\nend_header\n" + verts +
+             le32(0x7fffffff) + le32(0) + le32(1) + le32(2),
+         "face 0"},
+        {"negative list length",
+         head + "element face 1\nproperty list int int vertex_indices\nend_header\n" + verts +
+             le32(0xffffffffu),
+         "negative length"},
+        {"negative vertex index",
+         head + "element face 1\nproperty list uchar int vertex_indices\nend_header\n" + verts +
+             "\3" + le32(0) + le32(1) + le32(0xfffffffeu),
+         "vertex index -2"},
+        {"more vertices than bytes",
+         "ply\nformat binary_little_endian 1.0\nelement vertex 900000000\nproperty float x\n"
+         "property float y\nproperty float z\nelement face 1\n"
+         "property list uchar int vertex_indices\nend_header\n" +
+             verts,
+         "more elements than the file holds"},
+        {"second vertex element", head + "element vertex 1\nproperty float x\nend_header\n",
+         "declared twice"},
+        {"no coordinates",
+         "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nelement face 0\n"
+         "property list uchar int vertex_indices\nend_header\n1\n",
+         "x, y and z"},
+        {"ascii word for a number",
+         "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+         "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+         "0 0 0 1 0 0 0 1 zero\n3 0 1 2\n",
+         "vertex 2: property \"z\""},
+    };
+    for (auto& c : cases) {
+        SCOPED_TRACE(c.what);
+        TempPly f(c.file);
+        MeshLoadResult r = loadMeshFile(f.path.string());
+        ASSERT_FALSE(r.ok());
+        ASSERT_FALSE(r.errors.empty());
+        EXPECT_NE(r.errors[0].find(c.error), std::string::npos) << r.errors[0];
+    }
 }
