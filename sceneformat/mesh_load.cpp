@@ -400,6 +400,28 @@ bool offCountsOk(const std::string& path, std::string& why) {
     return true;
 }
 
+// OpenMesh's OBJ reader opens every `mtllib` file relative to the OBJ's folder and reads it whole,
+// line by line: `mtllib ../../../../dev/zero` in an uploaded mesh exhausts memory, a FIFO blocks
+// the worker, and any file on the host is opened. The scene gives the materials, never the mesh
+// file, so OpenMesh reads a copy whose mtllib lines are blanked (the line count stays the same).
+std::string objWithoutMaterialLibraries(const std::string& path) {
+    std::ifstream file(path, std::ios::binary);
+    std::string data((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+    for (size_t pos = 0; pos < data.size();) {
+        size_t eol = data.find('\n', pos);
+        if (eol == std::string::npos) eol = data.size();
+        size_t k = pos;
+        while (k < eol && (data[k] == ' ' || data[k] == '\t' || data[k] == '\r')) ++k;
+        // The keyword as OpenMesh reads it: the first whitespace-delimited word of the line.
+        size_t end = k;
+        while (end < eol && !std::isspace((unsigned char)data[end])) ++end;
+        if (data.compare(k, end - k, "mtllib") == 0)
+            std::fill(data.begin() + long(pos), data.begin() + long(eol), ' ');
+        pos = eol + 1;
+    }
+    return data;
+}
+
 // The OBJ reader silently drops faces with repeated vertices and coordinates it cannot parse;
 // find them (with line numbers) before reading.
 void scanObj(const std::string& path, std::vector<std::string>& errors) {
@@ -493,6 +515,9 @@ MeshLoadResult loadMeshFile(const std::string& path) {
         if (ext == ".ply") {
             std::istringstream canonical(std::move(canonicalPly));
             read = OpenMesh::IO::read_mesh(om, canonical, ".ply", opt);
+        } else if (ext == ".obj") {
+            std::istringstream obj(objWithoutMaterialLibraries(path));
+            read = OpenMesh::IO::read_mesh(om, obj, ".obj", opt);
         } else {
             read = OpenMesh::IO::read_mesh(om, path, opt);
         }

@@ -3,10 +3,15 @@
 
 #include "sceneformat/mesh_load.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+
+#include <chrono>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <unistd.h>
 
 using namespace gpm;
@@ -269,4 +274,38 @@ TEST(MeshLoad, PlyCountsBeyondTheDataAreErrors) {
         ASSERT_FALSE(r.errors.empty());
         EXPECT_NE(r.errors[0].find(c.error), std::string::npos) << r.errors[0];
     }
+}
+
+// OpenMesh's OBJ reader opens an mtllib file relative to the OBJ and reads it whole (`mtllib
+// ../../dev/zero` exhausted memory). The loader must open no file but the mesh: here the
+// material library is a FIFO, which a reader that opens it makes writable.
+TEST(MeshLoad, ObjMaterialLibrariesAreNeverOpened) {
+    const std::filesystem::path dir =
+        std::filesystem::temp_directory_path() / ("gpm_mtllib_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir);
+    const std::filesystem::path fifo = dir / "trap.mtl";
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    // Up to the root, then down to the FIFO: the same file from the OBJ's folder (OpenMesh reading
+    // a file) and from the working directory (OpenMesh reading a stream).
+    std::string up;
+    for (int i = 0; i < 32; ++i) up += "../";
+    std::ofstream(dir / "tetra.obj") << "  mtllib " << up << fifo.relative_path().string()
+                                     << "\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n"
+                                        "usemtl none\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+    auto loading =
+        std::async(std::launch::async, [&] { return loadMeshFile((dir / "tetra.obj").string()); });
+    bool opened = false;
+    while (loading.wait_for(std::chrono::milliseconds(5)) != std::future_status::ready) {
+        const int fd = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK); // ENXIO while no reader
+        if (fd >= 0) {
+            opened = true;
+            ::close(fd); // end of file for the reader: let it finish
+        }
+    }
+    MeshLoadResult r = loading.get();
+    std::filesystem::remove_all(dir);
+    EXPECT_FALSE(opened) << "the loader opened the OBJ's material library";
+    ASSERT_TRUE(r.ok()) << (r.errors.empty() ? "" : r.errors[0]);
+    EXPECT_EQ(r.mesh.triangleCount(), 4u);
+    EXPECT_NEAR(signedVolume(r.mesh), 1.0 / 6, 1e-6);
 }
