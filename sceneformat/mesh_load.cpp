@@ -396,6 +396,9 @@ bool offCountsOk(const std::string& path, std::string& why) {
         if ((long double)k * 2 > left()) return why = truncated, false;
         for (unsigned long long i = 0; i < k; ++i)
             if (!count(idx, "vertex index")) return false;
+        // A C-prefixed header (COFF) gives faces a colour too: OpenMesh then takes the rest of
+        // each face's line as that colour (OFFReader.cc, read_ascii), so skip it the same way.
+        if (color) std::getline(in, rest);
     }
     return true;
 }

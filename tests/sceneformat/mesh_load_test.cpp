@@ -309,3 +309,20 @@ TEST(MeshLoad, ObjMaterialLibrariesAreNeverOpened) {
     EXPECT_EQ(r.mesh.triangleCount(), 4u);
     EXPECT_NEAR(signedVolume(r.mesh), 1.0 / 6, 1e-6);
 }
+
+// COFF faces may end in a colour, and OpenMesh's reader then takes the rest of each face's line
+// as that colour. The OFF check must walk the faces the same way: it once read the colour as the
+// next face's size and refused the file (or, had the walks diverged the other way, let OpenMesh
+// run on past the data).
+TEST(MeshLoad, OffFaceColoursAreTheRestOfTheLine) {
+    const std::filesystem::path path = std::filesystem::temp_directory_path() /
+                                       ("gpm_coff_" + std::to_string(::getpid()) + ".off");
+    std::ofstream(path) << "COFF\n4 4 6\n0 0 0 255 0 0\n1 0 0 0 255 0\n0 1 0 0 0 255\n"
+                           "0 0 1 255 255 255\n3 0 2 1 255 0 0\n3 0 1 3 0 255 0\n"
+                           "3 0 3 2 0 0 255 128\n3 1 2 3\n";
+    MeshLoadResult r = loadMeshFile(path.string());
+    std::filesystem::remove(path);
+    ASSERT_TRUE(r.ok()) << (r.errors.empty() ? "" : r.errors[0]);
+    EXPECT_EQ(r.mesh.triangleCount(), 4u);
+    EXPECT_NEAR(signedVolume(r.mesh), 1.0 / 6, 1e-6);
+}
