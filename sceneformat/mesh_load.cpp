@@ -7,7 +7,6 @@
 
 #include <algorithm>
 #include <charconv>
-#include <climits>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -17,7 +16,6 @@
 #include <iterator>
 #include <map>
 #include <mutex>
-#include <set>
 #include <sstream>
 #include <unordered_map>
 
@@ -57,24 +55,25 @@ std::ostringstream& omerrCapture() {
     return *capture;
 }
 
-// PLY scalar types: bytes in binary files (0 for an unknown name), and whether integral.
-int plyTypeBytes(const std::string& t) {
-    if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
-    if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
-    if (t == "int" || t == "uint" || t == "int32" || t == "uint32" || t == "float" ||
-        t == "float32")
-        return 4;
-    if (t == "double" || t == "float64") return 8;
-    return 0;
-}
-bool plyTypeIntegral(const std::string& t) {
-    return t.find("float") == std::string::npos && t != "double";
+// A PLY scalar type, decoded once from its header name (not per value).
+struct PlyType {
+    int bytes = 0; // in binary files; 0: not a PLY type name
+    bool integral = false, isUnsigned = false;
+};
+PlyType plyType(const std::string& t) {
+    const bool u = !t.empty() && t[0] == 'u';
+    if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return {1, true, u};
+    if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return {2, true, u};
+    if (t == "int" || t == "uint" || t == "int32" || t == "uint32") return {4, true, u};
+    if (t == "float" || t == "float32") return {4, false, false};
+    if (t == "double" || t == "float64") return {8, false, false};
+    return {};
 }
 
 struct PlyProperty {
     std::string name;
-    std::string type;      // scalar type, or the list's item type
-    std::string countType; // list only
+    PlyType type;      // scalar type, or the list's item type
+    PlyType countType; // list only
     bool list = false;
 };
 struct PlyElement {
@@ -91,23 +90,23 @@ public:
         : m_data(data), m_pos(pos), m_ascii(ascii), m_bigEndian(bigEndian) {}
 
     // The next value of type `type`; false at the end of the data or on a malformed number.
-    bool next(const std::string& type, double& v) {
-        if (m_ascii) return nextToken(plyTypeIntegral(type), v);
-        const int n = plyTypeBytes(type);
+    bool next(const PlyType& type, double& v) {
+        if (m_ascii) return nextToken(type.integral, v);
+        const int n = type.bytes;
         if (m_data.size() - m_pos < size_t(n)) return false;
         uint64_t u = 0;
         for (int i = 0; i < n; ++i)
             u |= uint64_t(uint8_t(m_data[m_pos + size_t(i)]))
                  << (8 * (m_bigEndian ? n - 1 - i : i));
         m_pos += size_t(n);
-        if (type == "float" || type == "float32") {
+        if (!type.integral && n == 4) {
             float f;
             uint32_t w = uint32_t(u);
             std::memcpy(&f, &w, 4);
             v = f;
-        } else if (type == "double" || type == "float64") {
+        } else if (!type.integral) {
             std::memcpy(&v, &u, 8);
-        } else if (type[0] == 'u') {
+        } else if (type.isUnsigned) {
             v = double(u);
         } else {
             v = double(int64_t(u << (64 - 8 * n)) >> (64 - 8 * n)); // sign-extend
@@ -203,18 +202,19 @@ bool plyToCanonical(const std::string& path, std::string& canonical, std::string
         } else if (word == "property") {
             if (elements.empty()) return bad("property before any element");
             PlyProperty p;
-            std::string extra;
-            ls >> p.type;
-            if (p.type == "list") {
+            std::string type, countType, extra;
+            ls >> type;
+            if (type == "list") {
                 p.list = true;
-                ls >> p.countType >> p.type >> p.name >> extra;
-                if (plyTypeBytes(p.countType) == 0 || !plyTypeIntegral(p.countType) ||
-                    plyTypeBytes(p.type) == 0 || p.name.empty() || !extra.empty())
+                ls >> countType >> type >> p.name >> extra;
+                p.countType = plyType(countType), p.type = plyType(type);
+                if (!p.countType.integral || p.type.bytes == 0 || p.name.empty() || !extra.empty())
                     return bad("expected \"property list COUNT_TYPE ITEM_TYPE NAME\" with an "
                                "integer COUNT_TYPE");
             } else {
                 ls >> p.name >> extra;
-                if (plyTypeBytes(p.type) == 0 || p.name.empty() || !extra.empty())
+                p.type = plyType(type);
+                if (p.type.bytes == 0 || p.name.empty() || !extra.empty())
                     return bad("expected \"property TYPE NAME\"");
             }
             elements.back().props.push_back(p);
@@ -244,7 +244,7 @@ bool plyToCanonical(const std::string& path, std::string& canonical, std::string
             indices = int(i);
     if (coord[0] < 0 || coord[1] < 0 || coord[2] < 0)
         return why = "PLY vertex element without scalar properties x, y and z", false;
-    if (indices < 0 || !plyTypeIntegral(face->props[size_t(indices)].type))
+    if (indices < 0 || !face->props[size_t(indices)].type.integral)
         return why = "PLY face element without an integer list \"vertex_indices\"", false;
 
     // Every value takes at least one byte, so no element may claim more values than bytes left:
@@ -254,9 +254,8 @@ bool plyToCanonical(const std::string& path, std::string& canonical, std::string
     for (const PlyElement& e : elements) need += (long double)e.count * (long double)e.props.size();
     if (need > left) return why = "PLY header declares more elements than the file holds", false;
 
-    std::vector<float> xyz;
-    std::vector<uint32_t> faceData; // per face: count, then indices
-    xyz.reserve(size_t(vertex->count) * 3);
+    std::vector<float> xyz(size_t(vertex->count) * 3); // x, y, z per vertex, any header order
+    std::vector<uint32_t> faceData;                    // per face: count, then indices
     PlyValueReader values(data, pos, ascii, bigEndian);
     double v = 0;
     for (const PlyElement& e : elements) {
@@ -268,14 +267,14 @@ bool plyToCanonical(const std::string& path, std::string& canonical, std::string
                 const PlyProperty& p = e.props[k];
                 auto truncated = [&] {
                     why = where + std::to_string(i) + ": property \"" + p.name +
-                          "\" missing or not a " + (p.list ? "list" : p.type) + " value";
+                          "\" missing or not a number of its type";
                     return false;
                 };
                 if (!p.list) {
                     if (!values.next(p.type, v)) return truncated();
                     if (isVertex)
                         for (int a = 0; a < 3; ++a)
-                            if (coord[a] == int(k)) xyz.push_back(float(v));
+                            if (coord[a] == int(k)) xyz[size_t(i) * 3 + size_t(a)] = float(v);
                     continue;
                 }
                 if (!values.next(p.countType, v)) return truncated();
@@ -297,15 +296,6 @@ bool plyToCanonical(const std::string& path, std::string& canonical, std::string
                     }
                 }
             }
-        // The vertex coordinates in x, y, z order whatever order the header gives them.
-        if (isVertex && !(coord[0] < coord[1] && coord[1] < coord[2])) {
-            int order[3] = {0, 1, 2};
-            std::sort(order, order + 3, [&](int a, int b) { return coord[a] < coord[b]; });
-            for (size_t b = 0; b < xyz.size(); b += 3) {
-                float in[3] = {xyz[b], xyz[b + 1], xyz[b + 2]};
-                for (int s = 0; s < 3; ++s) xyz[b + size_t(order[s])] = in[s];
-            }
-        }
     }
 
     canonical =
@@ -407,9 +397,7 @@ bool offCountsOk(const std::string& path, std::string& why) {
 // line by line: `mtllib ../../../../dev/zero` in an uploaded mesh exhausts memory, a FIFO blocks
 // the worker, and any file on the host is opened. The scene gives the materials, never the mesh
 // file, so OpenMesh reads a copy whose mtllib lines are blanked (the line count stays the same).
-std::string objWithoutMaterialLibraries(const std::string& path) {
-    std::ifstream file(path, std::ios::binary);
-    std::string data((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+void blankMaterialLibraries(std::string& data) {
     for (size_t pos = 0; pos < data.size();) {
         size_t eol = data.find('\n', pos);
         if (eol == std::string::npos) eol = data.size();
@@ -422,13 +410,12 @@ std::string objWithoutMaterialLibraries(const std::string& path) {
             std::fill(data.begin() + long(pos), data.begin() + long(eol), ' ');
         pos = eol + 1;
     }
-    return data;
 }
 
 // The OBJ reader silently drops faces with repeated vertices and coordinates it cannot parse;
 // find them (with line numbers) before reading.
-void scanObj(const std::string& path, std::vector<std::string>& errors) {
-    std::ifstream in(path);
+void scanObj(const std::string& text, std::vector<std::string>& errors) {
+    std::istringstream in(text);
     std::string line;
     size_t lineNo = 0, vertices = 0, badFaces = 0, badVerts = 0;
     std::string firstBadFace, firstBadVert;
@@ -502,8 +489,12 @@ MeshLoadResult loadMeshFile(const std::string& path) {
         r.errors.push_back("cannot read mesh file: " + why);
         return r;
     }
+    std::string objText; // read once: scanned here, then given to OpenMesh
     if (ext == ".obj") {
-        scanObj(path, r.errors);
+        std::ifstream file(path, std::ios::binary);
+        objText.assign(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
+        blankMaterialLibraries(objText);
+        scanObj(objText, r.errors);
         if (!r.errors.empty()) return r;
     }
     OmMesh om;
@@ -519,7 +510,7 @@ MeshLoadResult loadMeshFile(const std::string& path) {
             std::istringstream canonical(std::move(canonicalPly));
             read = OpenMesh::IO::read_mesh(om, canonical, ".ply", opt);
         } else if (ext == ".obj") {
-            std::istringstream obj(objWithoutMaterialLibraries(path));
+            std::istringstream obj(std::move(objText));
             read = OpenMesh::IO::read_mesh(om, obj, ".obj", opt);
         } else {
             read = OpenMesh::IO::read_mesh(om, path, opt);

@@ -12,24 +12,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A temporary folder with a base scene, removed at the end of the test.
-struct TempDir {
-    fs::path dir;
-    TempDir() {
-        dir = fs::temp_directory_path() / ("gpm_catalog_test_" + std::to_string(::getpid()) + "_" +
-                                           std::to_string(counter()++));
-        fs::create_directories(dir);
-    }
-    ~TempDir() { fs::remove_all(dir); }
-    static int& counter() {
-        static int c = 0;
-        return c;
-    }
-    void write(const std::string& name, const std::string& text) const {
-        std::ofstream(dir / name) << text;
-    }
-};
-
 const char* kBase = R"(version: 1
 render: {integrator: gpm, spp: 4, width: 64, height: 48}
 camera: {fov: 40}
@@ -78,7 +60,7 @@ TEST(Catalog, DemoCatalogExpandsToSixValidatedItems) {
 }
 
 TEST(Catalog, SetRenderCameraAndMaterialOverrides) {
-    TempDir t;
+    TempDir t("catalog_test");
     CatalogParseResult r = parseCat(t, R"(catalog: study
 base: base.yaml
 matrix:
@@ -108,7 +90,7 @@ set: {camera.fov: 25, stone.proportions.table: 0.6, render.photons.caustic: 5000
 }
 
 TEST(Catalog, OverrideErrorsAreLocatedAtTheOverride) {
-    TempDir t;
+    TempDir t("catalog_test");
     CatalogParseResult r = parseCat(t, R"(catalog: study
 base: base.yaml
 matrix:
@@ -146,7 +128,7 @@ set:
 }
 
 TEST(Catalog, StructuralErrors) {
-    TempDir t;
+    TempDir t("catalog_test");
     auto first = [&](const std::string& text) {
         CatalogParseResult r = parseCat(t, text);
         EXPECT_TRUE(r.hasErrors());

@@ -80,14 +80,11 @@ TEST(MeshLoad, TopologyProblemsAreWarningsWithCounts) {
 
 // tetra.off with every face reversed, far from the origin: closed, so only the winding differs.
 TEST(MeshLoad, InwardWindingIsAWarningAndKept) {
-    namespace fs = std::filesystem;
-    fs::path dir = fs::temp_directory_path() / ("gpm_mesh_load_test_" + std::to_string(::getpid()));
-    fs::create_directories(dir);
-    const fs::path file = dir / "inward_tetra.obj";
-    std::ofstream(file) << "v 100 0 0\nv 101 0 0\nv 100 1 0\nv 100 0 1\n"
-                           "f 1 2 3\nf 1 4 2\nf 1 3 4\nf 2 4 3\n";
-    MeshLoadResult r = loadMeshFile(file.string());
-    fs::remove_all(dir);
+    const TempDir t("mesh_load_test");
+    MeshLoadResult r =
+        loadMeshFile(t.write("inward_tetra.obj", "v 100 0 0\nv 101 0 0\nv 100 1 0\nv 100 0 1\n"
+                                                 "f 1 2 3\nf 1 4 2\nf 1 3 4\nf 2 4 3\n")
+                         .string());
     ASSERT_TRUE(r.ok()) << (r.errors.empty() ? "" : r.errors[0]);
     EXPECT_EQ(r.openEdges, 0u);
     EXPECT_TRUE(r.windsInward);
@@ -139,20 +136,11 @@ TEST(MeshLoad, StanfordBunny) {
 }
 
 namespace {
-// A PLY file written to a temp folder; the header and data are given as they go in the file.
+// A PLY file in a temp folder; the header and data are given as they go in the file.
 struct TempPly {
+    TempDir dir{"ply"};
     std::filesystem::path path;
-    explicit TempPly(const std::string& bytes) {
-        path =
-            std::filesystem::temp_directory_path() /
-            ("gpm_ply_" + std::to_string(::getpid()) + "_" + std::to_string(counter()++) + ".ply");
-        std::ofstream(path, std::ios::binary) << bytes;
-    }
-    ~TempPly() { std::filesystem::remove(path); }
-    static int& counter() {
-        static int c = 0;
-        return c;
-    }
+    explicit TempPly(const std::string& bytes) : path(dir.write("mesh.ply", bytes)) {}
 };
 
 const char* kTetraFaces = "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
@@ -280,20 +268,18 @@ TEST(MeshLoad, PlyCountsBeyondTheDataAreErrors) {
 // ../../dev/zero` exhausted memory). The loader must open no file but the mesh: here the
 // material library is a FIFO, which a reader that opens it makes writable.
 TEST(MeshLoad, ObjMaterialLibrariesAreNeverOpened) {
-    const std::filesystem::path dir =
-        std::filesystem::temp_directory_path() / ("gpm_mtllib_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir);
-    const std::filesystem::path fifo = dir / "trap.mtl";
+    const TempDir t("mtllib");
+    const std::filesystem::path fifo = t.dir / "trap.mtl";
     ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
     // Up to the root, then down to the FIFO: the same file from the OBJ's folder (OpenMesh reading
     // a file) and from the working directory (OpenMesh reading a stream).
     std::string up;
     for (int i = 0; i < 32; ++i) up += "../";
-    std::ofstream(dir / "tetra.obj") << "  mtllib " << up << fifo.relative_path().string()
-                                     << "\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n"
-                                        "usemtl none\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
-    auto loading =
-        std::async(std::launch::async, [&] { return loadMeshFile((dir / "tetra.obj").string()); });
+    const std::filesystem::path obj =
+        t.write("tetra.obj", "  mtllib " + up + fifo.relative_path().string() +
+                                 "\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n"
+                                 "usemtl none\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
+    auto loading = std::async(std::launch::async, [&] { return loadMeshFile(obj.string()); });
     bool opened = false;
     while (loading.wait_for(std::chrono::milliseconds(5)) != std::future_status::ready) {
         const int fd = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK); // ENXIO while no reader
@@ -303,7 +289,6 @@ TEST(MeshLoad, ObjMaterialLibrariesAreNeverOpened) {
         }
     }
     MeshLoadResult r = loading.get();
-    std::filesystem::remove_all(dir);
     EXPECT_FALSE(opened) << "the loader opened the OBJ's material library";
     ASSERT_TRUE(r.ok()) << (r.errors.empty() ? "" : r.errors[0]);
     EXPECT_EQ(r.mesh.triangleCount(), 4u);
@@ -315,13 +300,12 @@ TEST(MeshLoad, ObjMaterialLibrariesAreNeverOpened) {
 // next face's size and refused the file (or, had the walks diverged the other way, let OpenMesh
 // run on past the data).
 TEST(MeshLoad, OffFaceColoursAreTheRestOfTheLine) {
-    const std::filesystem::path path = std::filesystem::temp_directory_path() /
-                                       ("gpm_coff_" + std::to_string(::getpid()) + ".off");
-    std::ofstream(path) << "COFF\n4 4 6\n0 0 0 255 0 0\n1 0 0 0 255 0\n0 1 0 0 0 255\n"
-                           "0 0 1 255 255 255\n3 0 2 1 255 0 0\n3 0 1 3 0 255 0\n"
-                           "3 0 3 2 0 0 255 128\n3 1 2 3\n";
-    MeshLoadResult r = loadMeshFile(path.string());
-    std::filesystem::remove(path);
+    const TempDir t("coff");
+    MeshLoadResult r = loadMeshFile(
+        t.write("tetra.off", "COFF\n4 4 6\n0 0 0 255 0 0\n1 0 0 0 255 0\n0 1 0 0 0 255\n"
+                             "0 0 1 255 255 255\n3 0 2 1 255 0 0\n3 0 1 3 0 255 0\n"
+                             "3 0 3 2 0 0 255 128\n3 1 2 3\n")
+            .string());
     ASSERT_TRUE(r.ok()) << (r.errors.empty() ? "" : r.errors[0]);
     EXPECT_EQ(r.mesh.triangleCount(), 4u);
     EXPECT_NEAR(signedVolume(r.mesh), 1.0 / 6, 1e-6);
