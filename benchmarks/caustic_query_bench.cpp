@@ -19,6 +19,21 @@
 #include <cstdlib>
 #include <memory>
 
+// Under `valgrind --tool=callgrind --instr-atstart=no --cache-sim=yes`, only the timed loops are
+// instrumented, each benchmark dumped to its own file (numbered in run order): their
+// instruction and cache-miss counts compare two builds on a machine too noisy to time them.
+// (The photon tracing before them runs uninstrumented, ~15 minutes under valgrind.)
+#if __has_include(<valgrind/callgrind.h>)
+#include <valgrind/callgrind.h>
+#define GPM_MEASURE_BEGIN() CALLGRIND_START_INSTRUMENTATION
+#define GPM_MEASURE_END()                                                                          \
+    CALLGRIND_STOP_INSTRUMENTATION;                                                                \
+    CALLGRIND_DUMP_STATS
+#else
+#define GPM_MEASURE_BEGIN()
+#define GPM_MEASURE_END()
+#endif
+
 using namespace gpm;
 
 namespace {
@@ -127,9 +142,11 @@ void BM_BrilliantCausticEstimate(benchmark::State& state) {
     const EstimateSettings es = estimateSettings(m);
     const GroupQueryCounters before = m.gm.counters();
     double sum = 0;
+    GPM_MEASURE_BEGIN();
     for (auto _ : state) // one iteration: every pixel's query, in image order
         for (const Query& q : m.queries)
             sum += estimateRadianceDiffuse(lookup, q.p, q.n, Vec3f(0.8f), es).radiance.x;
+    GPM_MEASURE_END();
     benchmark::DoNotOptimize(sum);
     state.counters["queries"] = double(m.queries.size());
     state.counters["groups"] = double(m.gm.groups().size());
@@ -141,6 +158,7 @@ void BM_BrilliantCausticEstimate(benchmark::State& state) {
         state.counters["entries_per_query"] = double(after.nodesVisited - before.nodesVisited) / nq;
         state.counters["boundary_per_query"] =
             double(after.boundaryTests - before.boundaryTests) / nq;
+        state.counters["sphere_per_query"] = double(after.sphereTests - before.sphereTests) / nq;
     }
     state.counters["us_per_query"] = microsecondsEach(state, m.queries.size());
 }
@@ -153,11 +171,13 @@ void BM_BrilliantRegion(benchmark::State& state) {
     std::vector<PhotonLookup::RegionEntry> region;
     const GroupQueryCounters before = m.gm.counters();
     size_t total = 0;
+    GPM_MEASURE_BEGIN();
     for (auto _ : state)
         for (const Query& q : m.queries) {
             m.gm.region(q.p, q.n, region);
             total += region.size();
         }
+    GPM_MEASURE_END();
     benchmark::DoNotOptimize(total);
     const GroupQueryCounters after = m.gm.counters();
     const double nq = double(std::max<uint64_t>(1, after.queries - before.queries));
@@ -178,6 +198,7 @@ void BM_BrilliantPixelReuse(benchmark::State& state) {
     PixelEstimateCache cache;
     uint64_t reused = 0, made = 0;
     double sum = 0;
+    GPM_MEASURE_BEGIN();
     for (auto _ : state)
         for (const Sample& q : m.samples) {
             if (q.rowStart) resetSearchHints();
@@ -191,6 +212,7 @@ void BM_BrilliantPixelReuse(benchmark::State& state) {
                             })
                        .radiance.x;
         }
+    GPM_MEASURE_END();
     benchmark::DoNotOptimize(sum);
     const double it = double(state.iterations());
     state.counters["samples"] = double(m.samples.size());

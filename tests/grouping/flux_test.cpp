@@ -450,19 +450,22 @@ TEST(CausticFlux, BrilliantFloorIntegralKeepsTheFlux) {
             uz(rect.z0, rect.z0 + rect.size);
         std::vector<uint32_t> grid, linear;
         size_t hits = 0, mismatches = 0;
-        for (int q = 0; q < 4000; ++q) {
+        // Heights off the floor: a hit point's rounding, and up to past the plane test's
+        // tolerance for small groups (1e-3 of the radius).
+        const float heights[] = {0, 1e-7f, -1e-7f, 5e-5f, -5e-5f, 2e-4f, -1e-3f};
+        for (int q = 0; q < 7000; ++q) {
             // Half the points near floor photons (where the groups are), half anywhere.
-            Vec3f p(ux(rng), 0, uz(rng));
+            Vec3f p(ux(rng), heights[q % 7], uz(rng));
             if (q % 2) {
                 const Photon& ph = t.pass.caustic.photons[rng() % t.pass.caustic.photons.size()];
-                if (onFloor(ph)) p = ph.position + Vec3f(0.003f * float(q % 7), 0, 0);
+                if (onFloor(ph)) p = ph.position + Vec3f(0.003f * float(q % 5), heights[q % 7], 0);
             }
             f.gm.struckGroups(p, Vec3f(0, 1, 0), grid);
             f.gm.struckGroupsLinear(p, Vec3f(0, 1, 0), linear);
             mismatches += grid != linear;
             hits += !grid.empty();
         }
-        EXPECT_GT(hits, 1000u);
+        EXPECT_GT(hits, 1500u);
         EXPECT_EQ(mismatches, 0u); // 1 before contains2d measured its tolerance to the edge
     }
     // Traced boundaries (with concave gaps and sliver sectors) against the winding number of
