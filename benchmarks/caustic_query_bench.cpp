@@ -20,15 +20,18 @@
 #include <memory>
 
 // Under `valgrind --tool=callgrind --instr-atstart=no --cache-sim=yes`, only the timed loops are
-// instrumented, each benchmark dumped to its own file (numbered in run order): their
+// instrumented, each run of a benchmark dumped to its own file (numbered in run order): their
 // instruction and cache-miss counts compare two builds on a machine too noisy to time them.
-// (The photon tracing before them runs uninstrumented, ~15 minutes under valgrind.)
+// (The photon tracing before them runs uninstrumented, ~15 minutes under valgrind.) Needs the
+// `valgrind` package at build time for its header; without it the macros do nothing.
 #if __has_include(<valgrind/callgrind.h>)
 #include <valgrind/callgrind.h>
 #define GPM_MEASURE_BEGIN() CALLGRIND_START_INSTRUMENTATION
 #define GPM_MEASURE_END()                                                                          \
-    CALLGRIND_STOP_INSTRUMENTATION;                                                                \
-    CALLGRIND_DUMP_STATS
+    do {                                                                                           \
+        CALLGRIND_STOP_INSTRUMENTATION;                                                            \
+        CALLGRIND_DUMP_STATS;                                                                      \
+    } while (0)
 #else
 #define GPM_MEASURE_BEGIN()
 #define GPM_MEASURE_END()

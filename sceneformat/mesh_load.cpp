@@ -59,15 +59,16 @@ std::ostringstream& omerrCapture() {
 struct PlyType {
     int bytes = 0; // in binary files; 0: not a PLY type name
     bool integral = false, isUnsigned = false;
+    std::string name; // as the header spells it (for errors)
 };
 PlyType plyType(const std::string& t) {
     const bool u = !t.empty() && t[0] == 'u';
-    if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return {1, true, u};
-    if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return {2, true, u};
-    if (t == "int" || t == "uint" || t == "int32" || t == "uint32") return {4, true, u};
-    if (t == "float" || t == "float32") return {4, false, false};
-    if (t == "double" || t == "float64") return {8, false, false};
-    return {};
+    if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return {1, true, u, t};
+    if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return {2, true, u, t};
+    if (t == "int" || t == "uint" || t == "int32" || t == "uint32") return {4, true, u, t};
+    if (t == "float" || t == "float32") return {4, false, false, t};
+    if (t == "double" || t == "float64") return {8, false, false, t};
+    return {0, false, false, t};
 }
 
 struct PlyProperty {
@@ -267,7 +268,7 @@ bool plyToCanonical(const std::string& path, std::string& canonical, std::string
                 const PlyProperty& p = e.props[k];
                 auto truncated = [&] {
                     why = where + std::to_string(i) + ": property \"" + p.name +
-                          "\" missing or not a number of its type";
+                          "\" missing or not a " + (p.list ? "list" : p.type.name) + " value";
                     return false;
                 };
                 if (!p.list) {

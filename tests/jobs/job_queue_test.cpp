@@ -3,6 +3,7 @@
 #include "jobs/job_queue.h"
 #include "jobs/sqlite_job_store.h"
 #include "tests/jobs/fake_backend.h"
+#include "tests/temp_dir.h"
 
 #include <cstdio>
 #include <gtest/gtest.h>
@@ -15,14 +16,7 @@ namespace fs = std::filesystem;
 using namespace gpm::jobs;
 
 namespace {
-struct TempDir {
-    fs::path path;
-    TempDir() {
-        path = fs::temp_directory_path() / ("gpm_queue_" + newId("t"));
-        fs::create_directories(path);
-    }
-    ~TempDir() { fs::remove_all(path); }
-};
+using gpm::test::TempDir;
 Job makeJob(const std::string& text, int priority = 0, const std::string& name = "job") {
     Job j;
     j.name = name;

@@ -1,6 +1,7 @@
 // The SQLite job store: persistence across reopen, idempotency, claim order, recovery, catalogs.
 #include "jobs/artifacts.h"
 #include "jobs/sqlite_job_store.h"
+#include "tests/temp_dir.h"
 
 #include <gtest/gtest.h>
 
@@ -11,14 +12,7 @@ namespace fs = std::filesystem;
 using namespace gpm::jobs;
 
 namespace {
-struct TempDir {
-    fs::path path;
-    TempDir() {
-        path = fs::temp_directory_path() / ("gpm_store_" + newId("t"));
-        fs::create_directories(path);
-    }
-    ~TempDir() { fs::remove_all(path); }
-};
+using gpm::test::TempDir;
 Job makeJob(const std::string& name, int priority = 0) {
     Job j;
     j.name = name;

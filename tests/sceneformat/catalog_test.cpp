@@ -27,7 +27,7 @@ objects:
 
 CatalogParseResult parseCat(const TempDir& t, const std::string& text) {
     t.write("base.yaml", kBase);
-    return parseCatalogText(text, "cat.yaml", t.dir.string());
+    return parseCatalogText(text, "cat.yaml", t.path.string());
 }
 
 } // namespace
@@ -157,7 +157,7 @@ TEST(Catalog, StructuralErrors) {
     t.write("broken.yaml", "version: 1\nrender: {integrator: gpm, spp: -1}\n");
     CatalogParseResult r =
         parseCatalogText("catalog: c\nbase: broken.yaml\nmatrix: {camera.fov: [20, 30]}\n",
-                         "cat.yaml", t.dir.string());
+                         "cat.yaml", t.path.string());
     ASSERT_EQ(r.errors.size(), 1u);
     EXPECT_NE(r.errors[0].file.find("broken.yaml"), std::string::npos);
     EXPECT_EQ(r.errors[0].line, 2);

@@ -269,7 +269,7 @@ TEST(MeshLoad, PlyCountsBeyondTheDataAreErrors) {
 // material library is a FIFO, which a reader that opens it makes writable.
 TEST(MeshLoad, ObjMaterialLibrariesAreNeverOpened) {
     const TempDir t("mtllib");
-    const std::filesystem::path fifo = t.dir / "trap.mtl";
+    const std::filesystem::path fifo = t.path / "trap.mtl";
     ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
     // Up to the root, then down to the FIFO: the same file from the OBJ's folder (OpenMesh reading
     // a file) and from the working directory (OpenMesh reading a stream).

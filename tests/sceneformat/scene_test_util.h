@@ -2,40 +2,12 @@
 #pragma once
 
 #include "sceneformat/parser.h"
+#include "tests/temp_dir.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
-
-#include <filesystem>
-#include <fstream>
 #include <string>
 
 namespace gpm::test {
-
-// A temporary folder, removed at the end of the test (unique per process and instance).
-struct TempDir {
-    std::filesystem::path dir;
-    explicit TempDir(const std::string& tag = "sceneformat") {
-        dir = std::filesystem::temp_directory_path() /
-              ("gpm_" + tag + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter()++));
-        std::filesystem::create_directories(dir);
-    }
-    ~TempDir() {
-        std::error_code ec;
-        std::filesystem::remove_all(dir, ec);
-    }
-    TempDir(const TempDir&) = delete;
-    TempDir& operator=(const TempDir&) = delete;
-    static int& counter() {
-        static int c = 0;
-        return c;
-    }
-    // Writes `bytes` to dir/name and returns that path.
-    std::filesystem::path write(const std::string& name, const std::string& bytes) const {
-        std::ofstream(dir / name, std::ios::binary) << bytes;
-        return dir / name;
-    }
-};
 
 inline const std::string kHeader = R"(version: 1
 render: {integrator: pt}

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "jobs/job.h"
+#include "tests/temp_dir.h"
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -23,18 +24,6 @@
 #include <vector>
 
 namespace gpm::test {
-
-struct TempDir {
-    std::filesystem::path path;
-    explicit TempDir(const std::string& tag = "srv") {
-        path = std::filesystem::temp_directory_path() / ("gpm_" + tag + "_" + jobs::newId("t"));
-        std::filesystem::create_directories(path);
-    }
-    ~TempDir() {
-        std::error_code ec;
-        std::filesystem::remove_all(path, ec);
-    }
-};
 
 template <class F> bool waitUntil(F pred, double seconds) {
     auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
