@@ -372,6 +372,11 @@ EdgeMass edgeMass(Vec2f a, Vec2f b, const GroupBoundary::RadialPoly& k, bool wan
         const double xd = ay * bx - ax * by;
         if ((ay > by) ? xd > 0 : xd < 0) m.crossing = by > ay ? 1 : -1;
     }
+    // Wholly outside the disk's bounding square (exact float comparisons): clear of the disk,
+    // as the test below would find, without its double arithmetic (most culled edges end here).
+    if (std::min(a.x, b.x) > 1 || std::max(a.x, b.x) < -1 || std::min(a.y, b.y) > 1 ||
+        std::max(a.y, b.y) < -1)
+        return m;
     const double dx = bx - ax, dy = by - ay;
     const double L2 = dx * dx + dy * dy;
     if (!(L2 > 0)) return m;
@@ -438,15 +443,17 @@ double GroupBoundary::kernelMass2d(Vec2f q, float r, const RadialPoly& k, bool q
             const Vec2f lo(d.x * cosA + d.y * sinA, -d.x * sinA + d.y * cosA);
             const Vec2f hi(d.x * cosA - d.y * sinA, d.x * sinA + d.y * cosA);
             s0 = sectorOf(lo), s1 = sectorOf(hi);
-            cull = (s1 + n - s0) % n + 3 < n; // else nearly every sector: the whole loop
+            const size_t span = s1 >= s0 ? s1 - s0 : s1 + n - s0; // sectors from s0 on to s1
+            cull = span + 3 < n; // else nearly every sector: the whole loop
             // Culled, the winding number comes from the sector test at q, not the crossings.
             if (cull) crossings = false;
         }
         if (!cull) {
             for (size_t i = 0; i < n; ++i) sector(i);
         } else {
-            const size_t i0 = (s0 + n - 1) % n, i1 = (s1 + 1) % n;
-            for (size_t i = i0;; i = (i + 1) % n) {
+            // Wrapped by comparison, not %: a 64-bit division per sector showed in the profile.
+            const size_t i0 = s0 > 0 ? s0 - 1 : n - 1, i1 = s1 + 1 < n ? s1 + 1 : 0;
+            for (size_t i = i0;; i = i + 1 < n ? i + 1 : 0) {
                 sector(i);
                 if (i == i1) break;
             }

@@ -240,23 +240,30 @@ float GroupedPhotonMap::buildNodes(size_t lo, size_t hi, int depth) {
     return r;
 }
 
-bool GroupedPhotonMap::accepts(uint32_t gi, const Vec3f& p, const Vec3f& n, Tally* tally,
-                               bool skipBoundary) const {
+// The sphere, side and boundary tests of one group (4.5.2), inlined into the grid's loop.
+inline bool GroupedPhotonMap::acceptsAt(uint32_t gi, const Vec3f& p, const Vec3f& n, float pTol,
+                                        Tally& tally, bool skipBoundary) const {
     const GroupHeader& h = m_hdr[gi];
     // 1. the bounding sphere
     if (lengthSquared(p - h.center) > h.radius * h.radius) return false;
-    if (tally) ++tally->sphere;
+    ++tally.sphere;
     // 2. the surface side: same orientation and on the group's plane (no leak through a wall);
     // the plane's tolerance is planeTolerance x radius plus the query's float scale
-    float tol = m_settings.planeTolerance * h.radius + 1e-5f * (1 + maxComponent(vabs(p)));
+    const float tol = m_settings.planeTolerance * h.radius + pTol;
     if (dot(h.normal, n) < m_settings.minNormalCos || std::abs(dot(p, h.normal) - h.planeD) > tol) {
-        if (tally) ++tally->side;
+        ++tally.side;
         return false;
     }
     // 3. the polygonal boundary
     if (skipBoundary) return true;
-    if (tally) ++tally->boundary;
+    ++tally.boundary;
     return m_groups[gi].boundary.contains(p);
+}
+
+bool GroupedPhotonMap::accepts(uint32_t gi, const Vec3f& p, const Vec3f& n, Tally* tally,
+                               bool skipBoundary) const {
+    Tally unused;
+    return acceptsAt(gi, p, n, queryPlaneTolerance(p), tally ? *tally : unused, skipBoundary);
 }
 
 GroupQueryCounters& GroupedPhotonMap::localCounters() const {
@@ -422,8 +429,10 @@ size_t GroupedPhotonMap::gatherFrom(std::span<const uint32_t> groups, const Vec3
     // Every struck photon lies within this of p (sphere bound): a safe cap. (a + b)² <= 2a² + 2b²
     // spares two square roots per group; the cap only bounds a search that finds fewer than k.
     float reach2 = 0;
+    bool shared = true; // every struck group is in the shared tree
     for (uint32_t g : groups) {
         held += m_groupPhotons[g];
+        shared &= inShared(g);
         reach2 = std::max(reach2,
                           lengthSquared(p - m_hdr[g].center) + m_hdr[g].radius * m_hdr[g].radius);
     }
@@ -439,8 +448,6 @@ size_t GroupedPhotonMap::gatherFrom(std::span<const uint32_t> groups, const Vec3
         for (const PhotonNeighbor& x : nb) out.push_back({base + x.slot, x.d2, groups[0]});
         return out.size();
     }
-    bool shared = true; // every struck group is in the shared tree
-    for (uint32_t g : groups) shared &= inShared(g);
     if (held <= 4 * size_t(k) || groups.size() == 1 || !shared)
         return gatherFromGroupTrees(groups, p, k, maxDist2, out);
     if (mark.size() < m_groups.size()) mark.assign(m_groups.size(), 0);
@@ -454,8 +461,10 @@ size_t GroupedPhotonMap::gatherFrom(std::span<const uint32_t> groups, const Vec3
                                   [&](uint32_t slot) { return mk[slotGroup[slot]] == st; });
     });
     const Photon* base = m_shared.photons().data();
-    out.reserve(nb.size());
-    for (const PhotonNeighbor& x : nb) out.push_back({base + x.slot, x.d2, m_slotGroup[x.slot]});
+    out.resize(nb.size()); // written in place: push_back's checks showed in the profile
+    GatheredPhoton* o = out.data();
+    for (size_t i = 0; i < nb.size(); ++i)
+        o[i] = {base + nb[i].slot, nb[i].d2, slotGroup[nb[i].slot]};
     return out.size();
 }
 
@@ -751,20 +760,32 @@ void GroupedPhotonMap::struckGroups(const Vec3f& p, const Vec3f& n, std::vector<
     uint32_t sub = 0;
     if (!m_cellStart.empty() && cellOf(p, cell, &sub)) {
         const uint64_t bit = uint64_t(1) << sub;
-        for (uint32_t e = m_cellStart[cell]; e < m_cellStart[cell + 1]; ++e) {
-            ++visited;
+        const uint32_t e0 = m_cellStart[cell], e1 = m_cellStart[cell + 1];
+        visited = e1 - e0;
+        // The lists are written through raw pointers into storage sized for the whole cell, and
+        // the tests are inlined with the query's share of the plane tolerance computed once (the
+        // same floats as accepts()): push_back's checks and the calls were a fifth of the loop.
+        out.resize(visited);
+        if (inners) inners->resize(visited);
+        uint32_t* o = out.data();
+        float* oi = inners ? inners->data() : nullptr;
+        size_t m = 0;
+        const float pTol = queryPlaneTolerance(p);
+        for (uint32_t e = e0; e < e1; ++e) {
             // An "across" entry whose sub-cell holding p is wholly outside: never struck here.
-            // Tested first, from the entry arrays read in order: the group's header (box, sphere,
+            // Tested first, from the entry arrays read in order: the group's header (sphere,
             // plane) is a cache miss, and on the brilliant floor most rejections are these.
             const float in = m_cellInner[e];
             if (in < 0 && (m_subOut[e] & bit)) continue;
-            uint32_t gi = m_cellGroups[e];
-            if (accepts(gi, p, n, &tally, in >= 0 || (m_subIn[e] & bit))) { // ascending lists
-                out.push_back(gi);
-                if (inners) inners->push_back(in);
-                if (in > inner || innerG == UINT32_MAX) inner = std::max(inner, in), innerG = gi;
-            }
+            const uint32_t gi = m_cellGroups[e]; // ascending lists
+            if (!acceptsAt(gi, p, n, pTol, tally, in >= 0 || (m_subIn[e] & bit))) continue;
+            o[m] = gi;
+            if (oi) oi[m] = in;
+            ++m;
+            if (in > inner || innerG == UINT32_MAX) inner = std::max(inner, in), innerG = gi;
         }
+        out.resize(m);
+        if (inners) inners->resize(m);
     }
     if (maxInner) *maxInner = inner;
     if (innerGroup) *innerGroup = innerG;
@@ -884,7 +905,9 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
             const float r2 = estimateRadius2Of(out.photons, k, maxDist2);
             const bool exhausted = out.photons.size() < k && !(maxDist2 < INFINITY);
             out.radius2 = r2;
-            out.weight.resize(out.photons.size(), 0.0f);
+            // A Lambertian receiver's photons are summed below and dropped: no weights to keep.
+            const bool keepWeights = !out.lambertian;
+            if (keepWeights) out.weight.resize(out.photons.size(), 0.0f);
             float cu = 1; // the union's share (perGroupCoverage off)
             if (!m_settings.perGroupCoverage && r2 > 0) {
                 // As kernelCoverage: the disk inside the large group p is deepest in (the grid's
@@ -914,7 +937,7 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
                 float w = x.d2 < r2 ? kernelProfile(kernel, x.d2 * invR2) * invArea : 0.0f;
                 if (exhausted && !(x.d2 < r2)) w = invArea;
                 if (w == 0) { // the farthest photon (it sets r): no share needed for it
-                    out.weight[i] = 0;
+                    if (keepWeights) out.weight[i] = 0;
                     if (out.lambertian) used += dot(x.photon->incident(), n) > 0;
                     continue;
                 }
@@ -925,9 +948,10 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
                     ic = slot[x.source] = 1.0f / c;
                     note(c);
                 }
-                out.weight[i] = w * ic;
+                const float wc = w * ic;
+                if (keepWeights) out.weight[i] = wc;
                 if (out.lambertian && dot(x.photon->incident(), n) > 0) {
-                    summed += x.photon->relativePower() * out.weight[i];
+                    summed += x.photon->relativePower() * wc;
                     ++used;
                 }
             }

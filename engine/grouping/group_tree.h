@@ -186,6 +186,10 @@ private:
     GroupQueryCounters& localCounters() const;
     bool accepts(uint32_t group, const Vec3f& p, const Vec3f& n, Tally* tally,
                  bool skipBoundary = false) const;
+    // accepts() with the query's share of the plane tolerance given (computed once per query).
+    static float queryPlaneTolerance(const Vec3f& p) { return 1e-5f * (1 + maxComponent(vabs(p))); }
+    inline bool acceptsAt(uint32_t group, const Vec3f& p, const Vec3f& n, float pTol, Tally& tally,
+                          bool skipBoundary) const;
     // What the hot tests read of a group: half a cache line (PhotonGroup spans six). The box is
     // left out: it only filtered, and every point the tests accept lies in it.
     struct alignas(32) GroupHeader {

@@ -14,11 +14,6 @@ inline float coord(const Vec3f& v, int axis) {
     return (&v.x)[axis];
 }
 
-inline float dist2(const Vec3f& a, const Vec3f& b) {
-    float dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
-    return dx * dx + dy * dy + dz * dz;
-}
-
 // Subtrees above this size are split across TBB tasks; below it the task overhead dominates.
 constexpr uint32_t kParallelBuildSize = 1u << 15;
 
@@ -87,7 +82,7 @@ size_t PhotonKdTree::nearest(const Vec3f& p, uint32_t k, float maxDist2,
             const Photon& s = ph[mid];
             int axis = s.axis();
             float diff = coord(p, axis) - coord(s.position, axis);
-            heap.offer(dist2(p, s.position), mid);
+            heap.offer(distance2(p, s.position), mid);
             float d2 = diff * diff;
             if (diff < 0) {
                 if (d2 <= heap.bound) stack[top++] = {mid + 1, hi, d2};
@@ -97,7 +92,7 @@ size_t PhotonKdTree::nearest(const Vec3f& p, uint32_t k, float maxDist2,
                 lo = mid + 1;
             }
         }
-        for (uint32_t i = lo; i < hi; ++i) heap.offer(dist2(p, ph[i].position), i);
+        for (uint32_t i = lo; i < hi; ++i) heap.offer(distance2(p, ph[i].position), i);
     }
     heap.finish();
     return out.size();
@@ -119,7 +114,7 @@ size_t PhotonKdTree::withinRadius(const Vec3f& p, float radius2,
             const Photon& s = ph[mid];
             int axis = s.axis();
             float diff = coord(p, axis) - coord(s.position, axis);
-            float d2s = dist2(p, s.position);
+            float d2s = distance2(p, s.position);
             if (d2s <= radius2) out.push_back({d2s, mid});
             float d2 = diff * diff;
             if (diff < 0) {
@@ -131,7 +126,7 @@ size_t PhotonKdTree::withinRadius(const Vec3f& p, float radius2,
             }
         }
         for (uint32_t i = lo; i < hi; ++i) {
-            float d2s = dist2(p, ph[i].position);
+            float d2s = distance2(p, ph[i].position);
             if (d2s <= radius2) out.push_back({d2s, i});
         }
     }

@@ -98,19 +98,24 @@ struct KnnHeap {
     }
 };
 
+// Squared distance in the order the searches have always summed it (dx² + dy² + dz²).
+inline float distance2(const Vec3f& p, const Vec3f& x) {
+    const float dx = p.x - x.x, dy = p.y - x.y, dz = p.z - x.z;
+    return dx * dx + dy * dy + dz * dz;
+}
+
 template <typename Keep>
-size_t PhotonKdTree::nearestIf(const Vec3f& p, uint32_t k, float maxDist2,
-                               std::vector<PhotonNeighbor>& out, Keep&& keep) const {
+[[gnu::flatten]] size_t PhotonKdTree::nearestIf(const Vec3f& p, uint32_t k, float maxDist2,
+                                                std::vector<PhotonNeighbor>& out,
+                                                Keep&& keep) const {
     out.clear();
     if (k == 0 || m_photons.empty()) return 0;
     KnnHeap heap{out, k, maxDist2};
     const float& bound = heap.bound;
-    auto offer = [&](const Vec3f& x, uint32_t slot) {
-        float dx = p.x - x.x, dy = p.y - x.y, dz = p.z - x.z;
-        float d2 = dx * dx + dy * dy + dz * dz;
-        if (d2 > bound || !keep(slot)) return;
-        heap.offer(d2, slot);
-    };
+    // The distance test and the filter are written out at both call sites, not in a lambda, and
+    // the search is flattened (KnnHeap::offer inlined): GCC's inlining of that lambda and of offer
+    // into it flipped with unrelated edits nearby, a call per photon visited or kept (callgrind,
+    // session 9). pm's nearest() is left to the heuristics, which inline offer there.
     const Photon* ph = m_photons.data();
     struct Entry {
         uint32_t lo, hi;
@@ -128,7 +133,8 @@ size_t PhotonKdTree::nearestIf(const Vec3f& p, uint32_t k, float maxDist2,
             const Photon& s = ph[mid];
             int axis = s.axis();
             float diff = (&p.x)[axis] - (&s.position.x)[axis];
-            offer(s.position, mid);
+            const float sd2 = distance2(p, s.position);
+            if (!(sd2 > bound) && keep(mid)) heap.offer(sd2, mid);
             float d2 = diff * diff;
             if (diff < 0) {
                 if (d2 <= bound) stack[top++] = {mid + 1, hi, d2};
@@ -138,7 +144,10 @@ size_t PhotonKdTree::nearestIf(const Vec3f& p, uint32_t k, float maxDist2,
                 lo = mid + 1;
             }
         }
-        for (uint32_t i = lo; i < hi; ++i) offer(ph[i].position, i);
+        for (uint32_t i = lo; i < hi; ++i) {
+            const float d2 = distance2(p, ph[i].position);
+            if (!(d2 > bound) && keep(i)) heap.offer(d2, i);
+        }
     }
     heap.finish();
     return out.size();
