@@ -98,7 +98,9 @@ struct KnnHeap {
     }
 };
 
-// Squared distance in the order the searches have always summed it (dx² + dy² + dz²).
+// Squared distance in the order the searches have always summed it (dx² + dy² + dz²). Not
+// lengthSquared(p - x): the same floats, but GCC compiled pm's nearest() with it to 0.6 % more
+// instructions (callgrind, session 9).
 inline float distance2(const Vec3f& p, const Vec3f& x) {
     const float dx = p.x - x.x, dy = p.y - x.y, dz = p.z - x.z;
     return dx * dx + dy * dy + dz * dz;
