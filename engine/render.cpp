@@ -3,12 +3,15 @@
 #include "engine/render.h"
 
 #include "engine/integrators/integrator.h"
+#include "engine/integrators/photon_map/pm_integrator.h"
 #include "engine/scene/scene.h"
 
 #include <tbb/global_control.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <stdexcept>
 #include <string>
 
@@ -129,6 +132,69 @@ RenderResult render(const SceneDesc& desc, const RenderControl& control) {
     stats.set("counts", "threads", int64_t(threads), "");
     if (control.onProgress) control.onProgress({"done", 1.0, 1.0});
     return result;
+}
+
+std::vector<RenderPassTimes> timeRenderPasses(const SceneDesc& desc,
+                                              const std::vector<IntegratorKind>& integrators,
+                                              int rounds, int bands, const RenderControl& control) {
+    validate(desc);
+    RenderStats scratch;
+    SpectralContext sc = decideSpectral(desc, scratch);
+    std::vector<std::unique_ptr<Integrator>> owned;
+    std::vector<PhotonMapIntegrator*> pms;
+    std::vector<SceneDesc> descs;
+    for (IntegratorKind k : integrators) {
+        owned.push_back(makeIntegrator(k));
+        auto* pm = dynamic_cast<PhotonMapIntegrator*>(owned.back().get());
+        if (!pm)
+            throw std::invalid_argument(std::string("timeRenderPasses: ") + toString(k) +
+                                        " has no photon pass to prepare");
+        pms.push_back(pm);
+        descs.push_back(desc);
+        descs.back().render.integrator = k;
+    }
+    // Bands of whole tile rows (16 px, PixelLoopOptions' default), so each band renders what the
+    // whole image would there.
+    constexpr int kTile = 16;
+    const int H = int(desc.render.height), tileRows = (H + kTile - 1) / kTile;
+    bands = std::clamp(bands, 1, std::max(1, tileRows));
+    std::vector<RenderPassTimes> out(integrators.size());
+    int threads = desc.render.threads > 0 ? int(desc.render.threads)
+                                          : tbb::this_task_arena::max_concurrency();
+    tbb::task_arena arena(threads);
+    arena.execute([&] {
+        Scene scene(desc, sc);
+        for (size_t i = 0; i < pms.size(); ++i) {
+            out[i].integrator = integrators[i];
+            pms[i]->preparePass(scene, descs[i], control, out[i].prepare);
+        }
+        for (int r = 0; r < rounds; ++r) {
+            for (RenderPassTimes& t : out) {
+                t.wallSeconds.push_back(0), t.cpuSeconds.push_back(0);
+                t.queries = t.reused = t.nanSamples = 0;
+                t.image = Image(int(desc.render.width), H);
+            }
+            for (int b = 0; b < bands; ++b) {
+                const int y0 = std::min(H, tileRows * b / bands * kTile);
+                const int y1 = std::min(H, tileRows * (b + 1) / bands * kTile);
+                for (size_t j = 0; j < pms.size(); ++j) {
+                    const size_t i = (r * bands + b) % 2 == 0 ? j : pms.size() - 1 - j; // ABBA
+                    RenderStats st;
+                    const double t0 = nowSeconds();
+                    const std::clock_t c0 = std::clock();
+                    Image img = pms[i]->renderPass(scene, descs[i], control, st, y0, y1);
+                    out[i].cpuSeconds.back() += double(std::clock() - c0) / CLOCKS_PER_SEC;
+                    out[i].wallSeconds.back() += nowSeconds() - t0;
+                    out[i].queries += st.number("photons", "queries");
+                    out[i].reused += st.number("photons", "reused_estimates");
+                    out[i].nanSamples += st.number("counts", "nan_samples");
+                    for (size_t k = size_t(y0) * img.width; k < size_t(y1) * img.width; ++k)
+                        out[i].image.pixels[k] = img.pixels[k];
+                }
+            }
+        }
+    });
+    return out;
 }
 
 } // namespace gpm

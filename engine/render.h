@@ -8,13 +8,14 @@
 #include <atomic>
 #include <functional>
 #include <string>
+#include <vector>
 
 namespace gpm {
 
 struct RenderProgress {
-    std::string phase;     // "build", "photons", "cluster", "merge", "render", ...
-    double fraction = 0;   // 0..1 within the phase
-    double overall = 0;    // 0..1 over the whole render (best estimate)
+    std::string phase;   // "build", "photons", "cluster", "merge", "render", ...
+    double fraction = 0; // 0..1 within the phase
+    double overall = 0;  // 0..1 over the whole render (best estimate)
 };
 
 enum class LogLevel { Debug, Info, Warn, Error };
@@ -33,7 +34,7 @@ struct RenderCanceled : std::exception {
 };
 
 struct RenderResult {
-    Image image;          // linear Rec.709 RGB, plus AOV layers
+    Image image; // linear Rec.709 RGB, plus AOV layers
     RenderStats stats;
 };
 
@@ -41,8 +42,29 @@ struct RenderResult {
 // Throws std::runtime_error with a readable message on unrenderable input.
 RenderResult render(const SceneDesc& scene, const RenderControl& control = {});
 
-// Writes DIR/NAME.exr (half RGB, or float), DIR/NAME.png (tone-mapped preview),
-// DIR/NAME.stats.json and DIR/NAME.stats.md; each written to a temporary name and renamed.
+// One integrator's render passes in timeRenderPasses.
+struct RenderPassTimes {
+    IntegratorKind integrator;
+    RenderStats prepare;             // its photon pass and maps (phases, photons, grouping, memory)
+    std::vector<double> wallSeconds; // one per round (the sum over its bands)
+    std::vector<double> cpuSeconds;  // the process's CPU time over those passes (all threads)
+    double queries = 0, reused = 0;  // photon-map estimates made and reused in the last round
+    double nanSamples = 0;           // NaN/Inf samples caught in the last round
+    Image image;                     // the last round's image
+};
+
+// The render passes of photon-mapping integrators (pm, gpm) over one scene, timed in alternation
+// for a fair ratio on a shared machine: each integrator prepares once (its own photon pass; the
+// same seed traces the same photons), then every round renders the image once per integrator,
+// band by band (`bands` bands of whole 16-pixel tile rows), the integrators' order flipping from
+// band to band (ABBA), so the machine's load, which drifts within seconds, falls on all alike.
+// For benchmarks (render_bench --alternate). Throws std::invalid_argument for an integrator
+// without a photon pass (pt).
+std::vector<RenderPassTimes> timeRenderPasses(const SceneDesc& scene,
+                                              const std::vector<IntegratorKind>& integrators,
+                                              int rounds, int bands = 1,
+                                              const RenderControl& control = {});
+
 struct OutputOptions {
     bool floatExr = false;
 };

@@ -29,8 +29,11 @@ Image renderPixels(int width, int height, const PixelLoopOptions& opt, const Ren
     for (auto& name : opt.aovNames) layers.push_back(&img.aovs[name]);
 
     const int ts = std::max(1, opt.tileSize);
-    const int tilesX = (width + ts - 1) / ts, tilesY = (height + ts - 1) / ts;
-    const int tileCount = tilesX * tilesY;
+    const int rowBegin = std::clamp(opt.rowBegin, 0, height);
+    const int rowEnd = opt.rowEnd < 0 ? height : std::clamp(opt.rowEnd, rowBegin, height);
+    const int tilesX = (width + ts - 1) / ts;
+    const int tileY0 = rowBegin / ts, tileY1 = (rowEnd + ts - 1) / ts;
+    const int tileCount = tilesX * (tileY1 - tileY0);
     const float invSpp = 1.0f / float(std::max<uint32_t>(1, opt.spp));
     std::atomic<uint64_t> nanSamples{0};
     std::atomic<int> tilesDone{0};
@@ -52,34 +55,34 @@ Image renderPixels(int width, int height, const PixelLoopOptions& opt, const Ren
         control.onProgress(p);
     };
 
-    tbb::parallel_for(tbb::blocked_range<int>(0, tileCount, 1),
-                      [&](const tbb::blocked_range<int>& r) {
-                          PixelSink sink;
-                          for (int tile = r.begin(); tile != r.end(); ++tile) {
-                              if (canceled.load(std::memory_order_relaxed) || control.canceled()) {
-                                  canceled = true;
-                                  return;
-                              }
-                              int tx = tile % tilesX, ty = tile / tilesX;
-                              int x0 = tx * ts, y0 = ty * ts;
-                              int x1 = std::min(width, x0 + ts), y1 = std::min(height, y0 + ts);
-                              uint64_t tileNan = 0;
-                              for (int y = y0; y < y1; ++y)
-                                  for (int x = x0; x < x1; ++x) {
-                                      PixelLoop::reset(sink, layers.size());
-                                      fn(x, y, sink);
-                                      size_t idx = size_t(y) * width + x;
-                                      img.pixels[idx] = PixelLoop::sum(sink) * invSpp;
-                                      const auto& a = PixelLoop::aov(sink);
-                                      for (size_t l = 0; l < layers.size(); ++l)
-                                          (*layers[l])[idx] = a[l] * invSpp;
-                                      tileNan += PixelLoop::nan(sink);
-                                  }
-                              nanSamples += tileNan;
-                              ++tilesDone;
-                              report(false);
-                          }
-                      });
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, tileCount, 1), [&](const tbb::blocked_range<int>& r) {
+            PixelSink sink;
+            for (int tile = r.begin(); tile != r.end(); ++tile) {
+                if (canceled.load(std::memory_order_relaxed) || control.canceled()) {
+                    canceled = true;
+                    return;
+                }
+                int tx = tile % tilesX, ty = tileY0 + tile / tilesX;
+                int x0 = tx * ts, y0 = std::max(rowBegin, ty * ts);
+                int x1 = std::min(width, x0 + ts), y1 = std::min(rowEnd, ty * ts + ts);
+                uint64_t tileNan = 0;
+                for (int y = y0; y < y1; ++y)
+                    for (int x = x0; x < x1; ++x) {
+                        PixelLoop::reset(sink, layers.size());
+                        fn(x, y, sink);
+                        size_t idx = size_t(y) * width + x;
+                        img.pixels[idx] = PixelLoop::sum(sink) * invSpp;
+                        const auto& a = PixelLoop::aov(sink);
+                        for (size_t l = 0; l < layers.size(); ++l)
+                            (*layers[l])[idx] = a[l] * invSpp;
+                        tileNan += PixelLoop::nan(sink);
+                    }
+                nanSamples += tileNan;
+                ++tilesDone;
+                report(false);
+            }
+        });
     if (canceled || control.canceled()) throw RenderCanceled();
     report(true);
     stats.add("counts", "nan_samples", double(nanSamples.load()), "samples");

@@ -68,6 +68,10 @@ struct PixelLoopOptions {
     double progressBase = 0;           // overall = base + fraction·span
     double progressSpan = 1;
     int tileSize = 16;
+    // Only rows [rowBegin, rowEnd) are rendered (rowEnd < 0: to the bottom), the rest stay 0:
+    // benchmarks time bands of the image in alternation. Tiles start at multiples of tileSize,
+    // so a band starting on one renders what the whole image would there, bit for bit.
+    int rowBegin = 0, rowEnd = -1;
 };
 
 // Renders every pixel with fn(x, y, sink) in parallel over tiles (TBB), reporting progress at

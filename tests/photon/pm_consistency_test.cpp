@@ -294,3 +294,37 @@ TEST(PmRender, PixelReuseMatchesPerSampleEstimates) {
     EXPECT_EQ(r1.stats.number("photons", "reused_estimates"), 0);
     EXPECT_EQ(r1.stats.number("photons", "pixel_reuse"), 0);
 }
+
+TEST(RenderPasses, AlternatedBandsRenderWhatOneRenderDoes) {
+    // timeRenderPasses (the benchmarks' fair pm/gpm ratio) prepares each integrator once and
+    // renders in bands of tile rows, alternating: every band must render what a whole render
+    // does there, bit for bit, and every round be timed. 40 rows are three tile rows (16, 16, 8).
+    const std::string keys = "width: 24, height: 40, spp: 4, max_depth: 8, "
+                             "photons: {caustic: 8000, global: 4000, nearest: 20}";
+    SceneDesc d = parseOrDie(glassSphereScene("integrator: pm, " + keys));
+    const std::vector<IntegratorKind> kinds = {IntegratorKind::Pm, IntegratorKind::Gpm};
+    std::vector<RenderPassTimes> t = timeRenderPasses(d, kinds, 2, 3);
+    ASSERT_EQ(t.size(), 2u);
+    for (size_t i = 0; i < kinds.size(); ++i) {
+        SceneDesc one = d;
+        one.render.integrator = kinds[i];
+        RenderResult whole = render(one);
+        EXPECT_EQ(t[i].integrator, kinds[i]);
+        ASSERT_EQ(t[i].wallSeconds.size(), 2u);
+        ASSERT_EQ(t[i].cpuSeconds.size(), 2u);
+        for (double s : t[i].wallSeconds) EXPECT_GT(s, 0);
+        EXPECT_EQ(t[i].prepare.number("photons", "caustic_stored"),
+                  whole.stats.number("photons", "caustic_stored"));
+        EXPECT_EQ(t[i].queries, whole.stats.number("photons", "queries"));
+        EXPECT_EQ(t[i].reused, whole.stats.number("photons", "reused_estimates"));
+        ASSERT_EQ(t[i].image.pixels.size(), whole.image.pixels.size());
+        EXPECT_EQ(0, std::memcmp(t[i].image.pixels.data(), whole.image.pixels.data(),
+                                 whole.image.pixels.size() * sizeof(Vec3f)))
+            << toString(kinds[i]);
+        EXPECT_GT(meanRadiance(whole.image.pixels), 0);
+    }
+    // The two integrators trace the same photons (one seed).
+    EXPECT_EQ(t[0].prepare.number("photons", "emitted"), t[1].prepare.number("photons", "emitted"));
+    // Path tracing has no photon pass to prepare.
+    EXPECT_THROW(timeRenderPasses(d, {IntegratorKind::Pt}, 1), std::invalid_argument);
+}

@@ -145,13 +145,15 @@ void PhotonMapIntegrator::buildLookups(PhotonPassResult& pass, const Scene&, con
 RenderResult PhotonMapIntegrator::render(const Scene& scene, const SceneDesc& desc,
                                          const RenderControl& control) {
     RenderResult result;
-    RenderStats& stats = result.stats;
-    const SpectralContext& sc = scene.spectral();
-    const RenderSettings& rs = desc.render;
-    const PhotonSettings& ps = rs.photons;
-    const uint32_t spp = std::max<uint32_t>(1, rs.spp);
-    const int W = int(rs.width), H = int(rs.height);
+    preparePass(scene, desc, control, result.stats);
+    result.image = renderPass(scene, desc, control, result.stats);
+    return result;
+}
 
+void PhotonMapIntegrator::preparePass(const Scene& scene, const SceneDesc& desc,
+                                      const RenderControl& control, RenderStats& stats) {
+    const PhotonSettings& ps = desc.render.photons;
+    const RenderSettings& rs = desc.render;
     // ---- plan and photon pass ----
     m_plan = planPhotonMaps(scene, desc);
     stats.effect("caustic_map", m_plan.caustic, m_plan.causticReason);
@@ -187,12 +189,24 @@ RenderResult PhotonMapIntegrator::render(const Scene& scene, const SceneDesc& de
                    " emitted (few diffuse-diffuse paths in this scene)");
 
     buildLookups(pass, scene, desc, control, stats);
+}
+
+Image PhotonMapIntegrator::renderPass(const Scene& scene, const SceneDesc& desc,
+                                      const RenderControl& control, RenderStats& stats,
+                                      int rowBegin, int rowEnd) {
+    const SpectralContext& sc = scene.spectral();
+    const RenderSettings& rs = desc.render;
+    const PhotonSettings& ps = rs.photons;
+    const uint32_t spp = std::max<uint32_t>(1, rs.spp);
+    const int W = int(rs.width), H = int(rs.height);
+    Image image;
 
     // ---- AOV layers ----
     PixelLoopOptions opt;
     opt.spp = spp;
     opt.progressBase = 0.3;
     opt.progressSpan = 0.7;
+    opt.rowBegin = rowBegin, opt.rowEnd = rowEnd;
     int aov[8];
     for (int& a : aov) a = -1;
     for (Aov a : rs.aovs) {
@@ -224,7 +238,7 @@ RenderResult PhotonMapIntegrator::render(const Scene& scene, const SceneDesc& de
     double t0 = nowSeconds();
     const float reuse = spp > 1 ? ps.pixelReuse : 0.0f;
     const int tileSize = std::max(1, opt.tileSize);
-    result.image = renderPixels(W, H, opt, control, stats, [&](int x, int y, PixelSink& sink) {
+    image = renderPixels(W, H, opt, control, stats, [&](int x, int y, PixelSink& sink) {
         QueryStats& q = qstats.local();
         thread_local PixelEstimateCache causticCache, globalCache;
         causticCache.reset(), globalCache.reset();
@@ -333,7 +347,7 @@ RenderResult PhotonMapIntegrator::render(const Scene& scene, const SceneDesc& de
     stats.set("counts", "rays", int64_t(rays), "rays");
     stats.set("counts", "rays_per_s", dt > 0 ? double(rays) / dt : 0.0, "rays/s");
     stats.set("counts", "max_depth", int64_t(rs.maxDepth), "");
-    return result;
+    return image;
 }
 
 std::unique_ptr<Integrator> makePhotonMapIntegrator() {
