@@ -404,7 +404,11 @@ EdgeMass edgeMass(Vec2f a, Vec2f b, const GroupBoundary::RadialPoly& k, bool wan
     // Inside the disk the triangle's mass replaces its angle; outside it the kernel's whole radial
     // mass (P(1) = 1) per unit angle is the angle itself, so only [s1, s2] differs from it.
     // The angle [s1, s2] subtends: the points are s e - h n in the edge's frame (e, n).
-    if (s2 > s1) m.massMinusAngle = h * (F(s2) - F(s1)) - std::atan2(h * (s2 - s1), s1 * s2 + h2);
+    // The angle in float (atan2f): its rounding (~1e-7 rad) is far below any share that matters,
+    // and libm's double atan2 was a sixth of the exact shares' cost (callgrind, session 10).
+    if (s2 > s1)
+        m.massMinusAngle =
+            h * (F(s2) - F(s1)) - double(std::atan2(float(h * (s2 - s1)), float(s1 * s2 + h2)));
     return m;
 }
 } // namespace

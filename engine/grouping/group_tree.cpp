@@ -421,8 +421,9 @@ size_t GroupedPhotonMap::gatherFrom(std::span<const uint32_t> groups, const Vec3
     thread_local std::vector<PhotonNeighbor> nb;
     thread_local std::vector<uint32_t> mark; // mark[g] == stamp: g is struck
     thread_local uint32_t stamp = 0;
-    out.clear();
-    if (k == 0 || groups.empty() || m_shared.empty()) return 0;
+    // `out` is not cleared here: the shared search resizes it from its last size (a thread's
+    // scratch vector, usually k already), which spares value-initialising it on every query.
+    if (k == 0 || groups.empty() || m_shared.empty()) return out.clear(), 0;
     // Few photons in the struck groups: their own trees are cheaper (the filtered search would
     // not fill its heap and could not prune).
     size_t held = 0;
@@ -444,6 +445,7 @@ size_t GroupedPhotonMap::gatherFrom(std::span<const uint32_t> groups, const Vec3
         nearestWithHint(this, k, maxDist2, nb,
                         [&](float cap) { return tree.nearest(p, k, cap, nb); });
         const Photon* base = tree.photons().data();
+        out.clear();
         out.reserve(nb.size());
         for (const PhotonNeighbor& x : nb) out.push_back({base + x.slot, x.d2, groups[0]});
         return out.size();
@@ -457,8 +459,8 @@ size_t GroupedPhotonMap::gatherFrom(std::span<const uint32_t> groups, const Vec3
     const uint32_t* mk = mark.data();
     const uint32_t st = stamp;
     nearestWithHint(this, k, std::min(maxDist2, reach2), nb, [&](float cap) {
-        return m_shared.nearestIf(p, k, cap, nb,
-                                  [&](uint32_t slot) { return mk[slotGroup[slot]] == st; });
+        return m_shared.nearestByKey(p, k, cap, nb, slotGroup,
+                                     [&](uint32_t g) { return mk[g] == st; });
     });
     const Photon* base = m_shared.photons().data();
     out.resize(nb.size()); // written in place: push_back's checks showed in the profile
@@ -490,6 +492,9 @@ void GroupedPhotonMap::buildShared() {
         }
     }
     m_shared.build(std::move(all));
+    // A leaf's photons by group, so the filtered search steps over a rejected group's run.
+    m_shared.sortLeaves(
+        [&](const Photon& a, const Photon& b) { return group[a.index] < group[b.index]; });
     std::vector<Photon>& ph = const_cast<std::vector<Photon>&>(m_shared.photons());
     m_slotGroup.resize(ph.size());
     for (size_t s = 0; s < ph.size(); ++s) {
@@ -900,14 +905,18 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
     };
     // The large groups: one k-nearest search over all of them, one disk.
     if (!large.empty()) {
-        gatherFrom(large, p, k, maxDist2, out.photons);
-        if (!out.photons.empty()) {
-            const float r2 = estimateRadius2Of(out.photons, k, maxDist2);
-            const bool exhausted = out.photons.size() < k && !(maxDist2 < INFINITY);
+        // A Lambertian estimate sums its photons here and returns none: they go to a scratch
+        // vector that keeps its size between queries (gatherFrom then resizes it for free).
+        thread_local std::vector<GatheredPhoton> scratch;
+        std::vector<GatheredPhoton>& found = out.lambertian ? scratch : out.photons;
+        gatherFrom(large, p, k, maxDist2, found);
+        if (!found.empty()) {
+            const float r2 = estimateRadius2Of(found, k, maxDist2);
+            const bool exhausted = found.size() < k && !(maxDist2 < INFINITY);
             out.radius2 = r2;
             // A Lambertian receiver's photons are summed below and dropped: no weights to keep.
             const bool keepWeights = !out.lambertian;
-            if (keepWeights) out.weight.resize(out.photons.size(), 0.0f);
+            if (keepWeights) out.weight.resize(found.size(), 0.0f);
             float cu = 1; // the union's share (perGroupCoverage off)
             if (!m_settings.perGroupCoverage && r2 > 0) {
                 // As kernelCoverage: the disk inside the large group p is deepest in (the grid's
@@ -932,8 +941,8 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
             const float invCu = 1.0f / cu;
             Vec3f summed(0, 0, 0);
             uint32_t used = 0;
-            for (size_t i = 0; r2 > 0 && i < out.photons.size(); ++i) {
-                const GatheredPhoton& x = out.photons[i];
+            for (size_t i = 0; r2 > 0 && i < found.size(); ++i) {
+                const GatheredPhoton& x = found[i];
                 float w = x.d2 < r2 ? kernelProfile(kernel, x.d2 * invR2) * invArea : 0.0f;
                 if (exhausted && !(x.d2 < r2)) w = invArea;
                 if (w == 0) { // the farthest photon (it sets r): no share needed for it
@@ -957,9 +966,9 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
             }
             if (out.lambertian) { // summed here: estimateFromWeighted has no photon left to read
                 out.summed += summed;
-                out.summedPhotons += uint32_t(out.photons.size());
+                out.summedPhotons += uint32_t(found.size());
                 out.summedUsed += used;
-                out.photons.clear(), out.weight.clear();
+                out.weight.clear();
             }
         }
     }

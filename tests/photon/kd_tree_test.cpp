@@ -181,6 +181,48 @@ TEST(KdTree, BuildIsDeterministicAndKeepsEveryPhoton) {
     EXPECT_EQ(a.bytes(), pts.size() * 32);
 }
 
+TEST(KdTree, KeyedSearchOverSortedLeavesMatchesBruteForceOnTheKeptPhotons) {
+    // GPM's shared tree: every photon has a key (its group), leaves are sorted by key, and the
+    // search keeps only some keys. It must find the k nearest of the kept photons, as a scan
+    // does, for leaf sizes that split runs of a key across leaves and inner nodes alike.
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> u(0, 1);
+    std::vector<Vec3f> pts;
+    std::vector<uint32_t> keyOf;
+    for (int i = 0; i < 20000; ++i) {
+        pts.emplace_back(u(rng), u(rng), 0.1f * u(rng));
+        keyOf.push_back(uint32_t(rng() % 40)); // 40 overlapping "groups"
+    }
+    for (uint32_t leaf : {1u, 4u, 16u}) {
+        PhotonKdTree tree(makePhotons(pts), leaf);
+        tree.sortLeaves(
+            [&](const Photon& a, const Photon& b) { return keyOf[a.index] < keyOf[b.index]; });
+        std::vector<uint32_t> keys(tree.size());
+        for (size_t s = 0; s < tree.size(); ++s) keys[s] = keyOf[tree[uint32_t(s)].index];
+        std::vector<PhotonNeighbor> out;
+        for (int q = 0; q < 200; ++q) {
+            const Vec3f x(u(rng), u(rng), 0.1f * u(rng));
+            std::vector<char> kept(40);
+            for (char& c : kept) c = char(rng() % 3 == 0); // about a third of the keys
+            std::vector<Vec3f> sub;
+            for (size_t i = 0; i < pts.size(); ++i)
+                if (kept[keyOf[i]]) sub.push_back(pts[i]);
+            const uint32_t k = 1 + uint32_t(rng() % 60);
+            const float cap = q % 4 == 0 ? 0.002f : std::numeric_limits<float>::infinity();
+            tree.nearestByKey(x, k, cap, out, keys.data(), [&](uint32_t key) { return kept[key]; });
+            std::vector<float> got;
+            for (const PhotonNeighbor& nb : out) {
+                ASSERT_TRUE(kept[keys[nb.slot]]);
+                ASSERT_FLOAT_EQ(nb.d2, d2(tree[nb.slot].position, x));
+                got.push_back(nb.d2);
+            }
+            ASSERT_TRUE(std::is_heap(out.begin(), out.end()));
+            std::sort(got.begin(), got.end());
+            ASSERT_EQ(got, bruteKnn(sub, x, k, cap)) << "leaf " << leaf << " query " << q;
+        }
+    }
+}
+
 TEST(PhotonPacking, HalfRoundTrip) {
     for (float f : {0.0f, 1.0f, -2.5f, 1e-3f, 3.14159f, 60000.0f, 1e-6f, 6.1e-5f}) {
         float g = halfToFloat(floatToHalf(f));

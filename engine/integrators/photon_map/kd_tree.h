@@ -37,11 +37,16 @@ public:
     // are broken by traversal order (deterministic).
     size_t nearest(const Vec3f& p, uint32_t k, float maxDist2,
                    std::vector<PhotonNeighbor>& out) const;
-    // The same search over only the photons whose slot passes keep(slot) (GPM: photons of the
-    // struck groups in one shared tree); equals nearest() on the kept subset.
+    // The same search over only the photons whose key passes keep(keys[slot]) (GPM: photons of
+    // the struck groups in one shared tree, keyed by group); equals nearest() on the kept subset.
+    // With the photons of one key consecutive within each leaf (sortLeaves), a leaf's run of a
+    // rejected key is stepped over without reading its photons.
     template <typename Keep>
-    size_t nearestIf(const Vec3f& p, uint32_t k, float maxDist2, std::vector<PhotonNeighbor>& out,
-                     Keep&& keep) const;
+    size_t nearestByKey(const Vec3f& p, uint32_t k, float maxDist2,
+                        std::vector<PhotonNeighbor>& out, const uint32_t* keys, Keep&& keep) const;
+    // Reorders the photons within every leaf bucket by less (stable; the tree stays valid, since
+    // a leaf's photons are unordered): e.g. by group, for nearestByKey.
+    template <typename Less> void sortLeaves(Less&& less);
     // All photons with d² <= radius2, unordered.
     size_t withinRadius(const Vec3f& p, float radius2, std::vector<PhotonNeighbor>& out) const;
 
@@ -107,17 +112,17 @@ inline float distance2(const Vec3f& p, const Vec3f& x) {
 }
 
 template <typename Keep>
-[[gnu::flatten]] size_t PhotonKdTree::nearestIf(const Vec3f& p, uint32_t k, float maxDist2,
-                                                std::vector<PhotonNeighbor>& out,
-                                                Keep&& keep) const {
+[[gnu::flatten]] size_t PhotonKdTree::nearestByKey(const Vec3f& p, uint32_t k, float maxDist2,
+                                                   std::vector<PhotonNeighbor>& out,
+                                                   const uint32_t* keys, Keep&& keep) const {
     out.clear();
     if (k == 0 || m_photons.empty()) return 0;
     KnnHeap heap{out, k, maxDist2};
     const float& bound = heap.bound;
     // The distance test and the filter are written out at both call sites, not in a lambda, and
-    // the search is flattened (KnnHeap::offer inlined): GCC's inlining of that lambda and of offer
-    // into it flipped with unrelated edits nearby, a call per photon visited or kept (callgrind,
-    // session 9). pm's nearest() is left to the heuristics, which inline offer there.
+    // the search is flattened (KnnHeap::offer inlined): GCC's inlining of such a lambda and of
+    // offer into it flipped with unrelated edits nearby, a call per photon visited or kept
+    // (callgrind, session 9). pm's nearest() is left to the heuristics, which inline offer there.
     const Photon* ph = m_photons.data();
     struct Entry {
         uint32_t lo, hi;
@@ -136,7 +141,7 @@ template <typename Keep>
             int axis = s.axis();
             float diff = (&p.x)[axis] - (&s.position.x)[axis];
             const float sd2 = distance2(p, s.position);
-            if (!(sd2 > bound) && keep(mid)) heap.offer(sd2, mid);
+            if (!(sd2 > bound) && keep(keys[mid])) heap.offer(sd2, mid);
             float d2 = diff * diff;
             if (diff < 0) {
                 if (d2 <= bound) stack[top++] = {mid + 1, hi, d2};
@@ -146,13 +151,39 @@ template <typename Keep>
                 lo = mid + 1;
             }
         }
-        for (uint32_t i = lo; i < hi; ++i) {
-            const float d2 = distance2(p, ph[i].position);
-            if (!(d2 > bound) && keep(i)) heap.offer(d2, i);
+        // The leaf, run by run of one key: the keys are read in order (4 bytes a photon), the
+        // photons (32 bytes) only for kept keys.
+        for (uint32_t i = lo; i < hi;) {
+            const uint32_t key = keys[i];
+            uint32_t j = i + 1;
+            while (j < hi && keys[j] == key) ++j;
+            if (keep(key))
+                for (; i < j; ++i) {
+                    const float d2 = distance2(p, ph[i].position);
+                    if (!(d2 > bound)) heap.offer(d2, i);
+                }
+            i = j;
         }
     }
     heap.finish();
     return out.size();
+}
+
+template <typename Less> void PhotonKdTree::sortLeaves(Less&& less) {
+    struct Range {
+        uint32_t lo, hi;
+    };
+    std::vector<Range> todo{{0, uint32_t(m_photons.size())}};
+    while (!todo.empty()) {
+        const Range r = todo.back();
+        todo.pop_back();
+        if (r.hi - r.lo <= m_leafSize) {
+            std::stable_sort(m_photons.begin() + r.lo, m_photons.begin() + r.hi, less);
+            continue;
+        }
+        const uint32_t mid = r.lo + (r.hi - r.lo) / 2;
+        todo.push_back({r.lo, mid}), todo.push_back({mid + 1, r.hi});
+    }
 }
 
 } // namespace gpm
