@@ -68,6 +68,11 @@ void validate(const SceneDesc& d) {
                                      std::to_string(d.objects[i].materialIndex) + " out of range");
 }
 
+// render.threads, or every core the process may use.
+int threadsFor(const SceneDesc& d) {
+    return d.render.threads > 0 ? int(d.render.threads) : tbb::this_task_arena::max_concurrency();
+}
+
 } // namespace
 
 RenderResult render(const SceneDesc& desc, const RenderControl& control) {
@@ -90,8 +95,7 @@ RenderResult render(const SceneDesc& desc, const RenderControl& control) {
     // Fail early (before building) when the integrator is not in this build.
     std::unique_ptr<Integrator> integrator = makeIntegrator(desc.render.integrator);
 
-    int threads = desc.render.threads > 0 ? int(desc.render.threads)
-                                          : tbb::this_task_arena::max_concurrency();
+    const int threads = threadsFor(desc);
     tbb::task_arena arena(threads);
     RenderResult result;
     arena.execute([&] {
@@ -153,15 +157,13 @@ std::vector<RenderPassTimes> timeRenderPasses(const SceneDesc& desc,
         descs.push_back(desc);
         descs.back().render.integrator = k;
     }
-    // Bands of whole tile rows (16 px, PixelLoopOptions' default), so each band renders what the
-    // whole image would there.
-    constexpr int kTile = 16;
-    const int H = int(desc.render.height), tileRows = (H + kTile - 1) / kTile;
+    // Bands of whole tile rows (renderPass uses PixelLoopOptions' tile size), so each band
+    // renders what the whole image would there.
+    const int tile = PixelLoopOptions{}.tileSize;
+    const int H = int(desc.render.height), tileRows = (H + tile - 1) / tile;
     bands = std::clamp(bands, 1, std::max(1, tileRows));
     std::vector<RenderPassTimes> out(integrators.size());
-    int threads = desc.render.threads > 0 ? int(desc.render.threads)
-                                          : tbb::this_task_arena::max_concurrency();
-    tbb::task_arena arena(threads);
+    tbb::task_arena arena(threadsFor(desc));
     arena.execute([&] {
         Scene scene(desc, sc);
         for (size_t i = 0; i < pms.size(); ++i) {
@@ -175,8 +177,8 @@ std::vector<RenderPassTimes> timeRenderPasses(const SceneDesc& desc,
                 t.image = Image(int(desc.render.width), H);
             }
             for (int b = 0; b < bands; ++b) {
-                const int y0 = std::min(H, tileRows * b / bands * kTile);
-                const int y1 = std::min(H, tileRows * (b + 1) / bands * kTile);
+                const int y0 = std::min(H, tileRows * b / bands * tile);
+                const int y1 = std::min(H, tileRows * (b + 1) / bands * tile);
                 for (size_t j = 0; j < pms.size(); ++j) {
                     const size_t i = (r * bands + b) % 2 == 0 ? j : pms.size() - 1 - j; // ABBA
                     RenderStats st;

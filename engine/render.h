@@ -56,10 +56,10 @@ struct RenderPassTimes {
 // The render passes of photon-mapping integrators (pm, gpm) over one scene, timed in alternation
 // for a fair ratio on a shared machine: each integrator prepares once (its own photon pass; the
 // same seed traces the same photons), then every round renders the image once per integrator,
-// band by band (`bands` bands of whole 16-pixel tile rows), the integrators' order flipping from
-// band to band (ABBA), so the machine's load, which drifts within seconds, falls on all alike.
-// For benchmarks (render_bench --alternate). Throws std::invalid_argument for an integrator
-// without a photon pass (pt).
+// band by band (`bands` bands of whole tile rows (PixelLoopOptions::tileSize, 16 px)), the
+// integrators' order flipping from band to band (ABBA), so the machine's load, which drifts within
+// seconds, falls on all alike. For benchmarks (render_bench --alternate). Throws
+// std::invalid_argument for an integrator without a photon pass (pt).
 std::vector<RenderPassTimes> timeRenderPasses(const SceneDesc& scene,
                                               const std::vector<IntegratorKind>& integrators,
                                               int rounds, int bands = 1,

@@ -173,16 +173,18 @@ template <typename Less> void PhotonKdTree::sortLeaves(Less&& less) {
     struct Range {
         uint32_t lo, hi;
     };
-    std::vector<Range> todo{{0, uint32_t(m_photons.size())}};
-    while (!todo.empty()) {
-        const Range r = todo.back();
-        todo.pop_back();
+    // The implicit tree's ranges, walked depth first; its leaves are the ranges of at most
+    // m_leafSize photons.
+    std::vector<Range> pending{{0, uint32_t(m_photons.size())}};
+    while (!pending.empty()) {
+        const Range r = pending.back();
+        pending.pop_back();
         if (r.hi - r.lo <= m_leafSize) {
             std::stable_sort(m_photons.begin() + r.lo, m_photons.begin() + r.hi, less);
             continue;
         }
         const uint32_t mid = r.lo + (r.hi - r.lo) / 2;
-        todo.push_back({r.lo, mid}), todo.push_back({mid + 1, r.hi});
+        pending.push_back({r.lo, mid}), pending.push_back({mid + 1, r.hi});
     }
 }
 
