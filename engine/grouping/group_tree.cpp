@@ -881,7 +881,8 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
     thread_local std::vector<std::pair<uint32_t, float>> seen; // group, its coverage
     // Each group's share once per query: a slot per group (reset below), not a search of seen.
     thread_local std::vector<float> slot;
-    // p's inner distance per struck group (set for every struck group below: only those are read).
+    // p's inner distance per large struck group (set for those below: only their photons come
+    // from the shared search). Not written for the small ones: a cache line each, for nothing.
     thread_local std::vector<float> innerBy;
     if (slot.size() < m_groups.size()) slot.resize(m_groups.size(), -1.0f);
     if (innerBy.size() < m_groups.size()) innerBy.resize(m_groups.size(), -1.0f);
@@ -894,8 +895,7 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
     auto innerOf = [&](size_t idx) { return idx < q.inner.size() ? q.inner[idx] : -1.0f; };
     for (size_t si = 0; si < q.struck.size(); ++si) {
         const uint32_t g = q.struck[si];
-        innerBy[g] = innerOf(si);
-        if (m_groupPhotons[g] > k) large.push_back(g);
+        if (m_groupPhotons[g] > k) large.push_back(g), innerBy[g] = innerOf(si);
     }
     double covSum = 0;
     bool clamped = false;
