@@ -200,11 +200,17 @@ void GroupedPhotonMap::absorbNoise(std::span<const Photon> photons, std::span<co
 void GroupedPhotonMap::buildFlux() {
     m_density.assign(m_groups.size(), 0.0f);
     m_groupFlat.assign(m_groups.size(), GroupFlat{Vec3f(0, 0, 0), 0.0f});
+    m_minCosIn.assign(m_groups.size(), -1.0f);
     tbb::parallel_for(tbb::blocked_range<size_t>(0, m_groups.size(), 64), [&](const auto& r) {
         for (size_t gi = r.begin(); gi != r.end(); ++gi) {
             PhotonGroup& g = m_groups[gi];
             g.flux = Vec3d(0, 0, 0);
-            for (const Photon& ph : g.tree.photons()) g.flux += Vec3d(ph.relativePower());
+            float minCos = 1;
+            for (const Photon& ph : g.tree.photons()) {
+                g.flux += Vec3d(ph.relativePower());
+                minCos = std::min(minCos, dot(ph.incident(), g.normal));
+            }
+            m_minCosIn[gi] = minCos;
             const double area =
                 std::max(g.moments[0], 1e-12 * double(g.radius) * double(g.radius) + 1e-30);
             m_density[gi] = float((g.flux.x + g.flux.y + g.flux.z) / (3.0 * area));
@@ -294,6 +300,7 @@ GroupQueryCounters& GroupQueryCounters::operator+=(const GroupQueryCounters& o) 
     sideRejects += o.sideRejects, boundaryTests += o.boundaryTests, groupsStruck += o.groupsStruck;
     coverageQueries += o.coverageQueries, coverageMicros += o.coverageMicros;
     coverageClamped += o.coverageClamped;
+    sideGroups += o.sideGroups, sideProven += o.sideProven;
     return *this;
 }
 
@@ -884,8 +891,12 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
     // p's inner distance per large struck group (set for those below: only their photons come
     // from the shared search). Not written for the small ones: a cache line each, for nothing.
     thread_local std::vector<float> innerBy;
+    // Per large struck group, for a Lambertian estimate: every photon's cosine to n is proven
+    // positive (m_minCosIn), so its side test needs no decoded direction.
+    thread_local std::vector<uint8_t> sideSure;
     if (slot.size() < m_groups.size()) slot.resize(m_groups.size(), -1.0f);
     if (innerBy.size() < m_groups.size()) innerBy.resize(m_groups.size(), -1.0f);
+    if (sideSure.size() < m_groups.size()) sideSure.resize(m_groups.size(), 0);
     large.clear(), seen.clear();
     out.photons.clear(), out.weight.clear();
     out.summed = Vec3f(0, 0, 0), out.summedPhotons = 0, out.summedUsed = 0;
@@ -893,9 +904,27 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
     // How far p lies inside struck group q.struck[idx] by the grid's classification (< 0: not
     // proven; p may then lie in the edge test's tolerance band, outside the outline's loop).
     auto innerOf = [&](size_t idx) { return idx < q.inner.size() ? q.inner[idx] : -1.0f; };
+    const float nLen = std::sqrt(dot(n, n));
+    uint32_t proven = 0;
     for (size_t si = 0; si < q.struck.size(); ++si) {
         const uint32_t g = q.struck[si];
-        if (m_groupPhotons[g] > k) large.push_back(g), innerBy[g] = innerOf(si);
+        if (m_groupPhotons[g] <= k) continue;
+        large.push_back(g), innerBy[g] = innerOf(si);
+        if (out.lambertian) {
+            // The angle from n to any photon's direction is at most the angle from n to the
+            // group's normal plus the group's widest one: cos(a + b) = cos a cos b - sin a sin b.
+            // Proven above 1e-3, far beyond the float dot products' rounding (~1e-6), the
+            // per-photon test `dot(incident, n) > 0` holds for every photon: same sums.
+            const float c = nLen > 0 ? dot(m_hdr[g].normal, n) / nLen : -1.0f;
+            const float m = m_minCosIn[g];
+            const float cosSum = m * c - std::sqrt(std::max(0.0f, (1 - m * m) * (1 - c * c)));
+            sideSure[g] = m > 0 && c > 0 && cosSum > 1e-3f;
+            proven += sideSure[g];
+        }
+    }
+    if (out.lambertian && !large.empty()) {
+        GroupQueryCounters& lc = localCounters();
+        lc.sideGroups += large.size(), lc.sideProven += proven;
     }
     double covSum = 0;
     bool clamped = false;
@@ -947,7 +976,8 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
                 if (exhausted && !(x.d2 < r2)) w = invArea;
                 if (w == 0) { // the farthest photon (it sets r): no share needed for it
                     if (keepWeights) out.weight[i] = 0;
-                    if (out.lambertian) used += dot(x.photon->incident(), n) > 0;
+                    if (out.lambertian)
+                        used += sideSure[x.source] || dot(x.photon->incident(), n) > 0;
                     continue;
                 }
                 float ic = m_settings.perGroupCoverage ? slot[x.source] : invCu;
@@ -959,7 +989,7 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
                 }
                 const float wc = w * ic;
                 if (keepWeights) out.weight[i] = wc;
-                if (out.lambertian && dot(x.photon->incident(), n) > 0) {
+                if (out.lambertian && (sideSure[x.source] || dot(x.photon->incident(), n) > 0)) {
                     summed += x.photon->relativePower() * wc;
                     ++used;
                 }
@@ -1029,6 +1059,7 @@ size_t GroupedPhotonMap::memoryBytes() const {
                m_shared.bytes() + m_slotGroup.capacity() * 4 +
                m_hdr.capacity() * sizeof(GroupHeader) + m_groupPhotons.capacity() * 4 +
                m_groupFlat.capacity() * sizeof(GroupFlat) +
+               (m_density.capacity() + m_minCosIn.capacity()) * sizeof(float) +
                (m_cellStart.capacity() + m_cellGroups.capacity() + m_cellInner.capacity()) * 4 +
                (m_subIn.capacity() + m_subOut.capacity()) * 8;
     for (auto& g : m_groups) b += g.tree.bytes() + g.boundary.memoryBytes();

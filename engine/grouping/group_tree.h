@@ -88,6 +88,9 @@ struct GroupQueryCounters {
              groupsStruck = 0;
     // Coverage normalisation: estimates corrected, and the sum of their coverage (in 1e-6 units).
     uint64_t coverageQueries = 0, coverageMicros = 0, coverageClamped = 0;
+    // Lambertian estimates: large struck groups, and those whose side test was proven for all
+    // their photons (no direction decoded, m_minCosIn).
+    uint64_t sideGroups = 0, sideProven = 0;
     GroupQueryCounters& operator+=(const GroupQueryCounters& o);
 };
 
@@ -209,7 +212,12 @@ private:
     std::vector<uint32_t> m_groupPhotons;
     std::vector<GroupFlat> m_groupFlat;
     std::vector<float> m_density; // grey flux / boundary area per group (region weights)
-    void buildFlux();             // PhotonGroup::flux and m_density, after absorbNoise
+    // Per group: the least cosine between its photons' incident directions (decoded, as the
+    // estimate reads them) and its normal. A group's photons all arrived on one side (decision
+    // 1), so where this and the query's normal prove every cosine to the receiver positive, a
+    // Lambertian estimate need not decode their directions for its side test.
+    std::vector<float> m_minCosIn;
+    void buildFlux(); // PhotonGroup::flux, m_density and m_minCosIn, after absorbNoise
     void absorbNoise(std::span<const Photon> photons, std::span<const Vec3f> normals,
                      const Clustering& c);
     std::vector<uint32_t> m_absorbed;

@@ -112,13 +112,37 @@ TEST(Coverage, ExactIntegralsUseTheEstimatesKernelProfiles) {
     }
 }
 
+// A map over floor photons (their receiving normals up), one history each.
+void buildFloorMap(GroupedPhotonMap& map, const std::vector<Photon>& photons,
+                   const HistorySet& histories) {
+    const std::vector<Vec3f> normals(photons.size(), Vec3f(0, 1, 0));
+    map.build(photons, normals, clusterHistories(histories, 3), 1.0f, GroupMapSettings{});
+}
+
+// The Lambertian single pass and the general two-pass estimate at (q, n) (the same constant
+// BSDF, not declared constant): the same photons found and used, the same disk, the same
+// radiance up to float summation order. Returns the two-pass estimate.
+RadianceEstimate expectPassesAgree(const GroupedPhotonMap& map, const Vec3f& q, const Vec3f& n,
+                                   int i) {
+    EstimateSettings es;
+    es.nearest = 50;
+    const Vec3f albedo(0.7f, 0.5f, 0.3f), f = albedo * kInvPi;
+    const RadianceEstimate one = estimateRadianceDiffuse(map, q, n, albedo, es);
+    const RadianceEstimate two = estimateRadiance(map, q, n, es, [&](const Vec3f&) { return f; });
+    EXPECT_EQ(one.found, two.found) << i;
+    EXPECT_EQ(one.used, two.used) << i;
+    EXPECT_EQ(one.radius2, two.radius2) << i;
+    for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(one.radiance[c], two.radiance[c], 1e-5f * (1 + two.radiance[c])) << i;
+    return two;
+}
+
 // A Lambertian receiver's estimate is summed in the grouped map's own pass over the photons
 // (WeightedGather::lambertian); it must equal the general two-pass estimate: the same photons
 // found and used (those arriving from below are found but not used), the same disk, the same
 // radiance up to float summation order.
 TEST(Coverage, LambertianSinglePassMatchesTwoPasses) {
     std::vector<Photon> photons;
-    std::vector<Vec3f> normals;
     HistorySet histories;
     std::mt19937_64 rng(11);
     std::uniform_real_distribution<float> u(0, 1);
@@ -131,31 +155,72 @@ TEST(Coverage, LambertianSinglePassMatchesTwoPasses) {
         ph.setRelativePower({0.5f + u(rng), 1, 0.25f});
         if (i % 10 == 0) ph.direction = encodeOctahedral(normalize(Vec3f(0.3f, -1, 0)));
         photons.push_back(ph);
-        normals.push_back({0, 1, 0});
         histories.add({0, second ? 9u : 7u, 0});
     }
-    const Clustering clustering = clusterHistories(histories, 3);
     GroupedPhotonMap map;
-    map.build(photons, normals, clustering, 1.0f, GroupMapSettings{});
+    buildFloorMap(map, photons, histories);
     ASSERT_EQ(map.groups().size(), 2u);
-    EstimateSettings es;
-    es.nearest = 50;
-    const Vec3f albedo(0.7f, 0.5f, 0.3f), f = albedo * kInvPi;
     int compared = 0, belowSeen = 0;
     for (int i = 0; i < 400; ++i) {
         const Vec3f q(1.05f * u(rng) - 0.02f, 0, 1.05f * u(rng) - 0.02f);
-        const RadianceEstimate one = estimateRadianceDiffuse(map, q, {0, 1, 0}, albedo, es);
-        // The same constant BSDF, not declared constant: the two-pass path.
-        const RadianceEstimate two =
-            estimateRadiance(map, q, {0, 1, 0}, es, [&](const Vec3f&) { return f; });
-        EXPECT_EQ(one.found, two.found) << i;
-        EXPECT_EQ(one.used, two.used) << i;
-        EXPECT_EQ(one.radius2, two.radius2) << i;
-        for (int c = 0; c < 3; ++c)
-            EXPECT_NEAR(one.radiance[c], two.radiance[c], 1e-5f * (1 + two.radiance[c])) << i;
+        const RadianceEstimate two = expectPassesAgree(map, q, {0, 1, 0}, i);
         compared += two.found > 0;
         belowSeen += two.used < two.found;
     }
     EXPECT_GT(compared, 350);
     EXPECT_GT(belowSeen, 300); // the side filter was exercised
+}
+
+// A Lambertian estimate skips a group's per-photon side test where the group's least incident
+// cosine and the receiver's normal prove it for every photon (docs/gpm.md, decision 8). Groups
+// from straight above, from near grazing and from both sides, read with the normal upright and
+// tilted toward and away from the grazing light: the proof must give what the test gives, and
+// be made for some groups and refused for others.
+TEST(Coverage, LambertianSideProofMatchesThePerPhotonTest) {
+    std::vector<Photon> photons;
+    HistorySet histories;
+    std::mt19937_64 rng(23);
+    std::uniform_real_distribution<float> u(0, 1);
+    const Vec3f grazing = normalize(Vec3f(-std::tan(1.45f), 1, 0)); // 83 degrees from upright
+    for (uint32_t i = 0; i < 60000; ++i) {
+        const uint32_t kind = i % 3;
+        Photon ph = photonAt({u(rng), 0, u(rng)}, i);
+        ph.setRelativePower({0.5f + u(rng), 1, 0.25f});
+        if (kind == 1) ph.direction = encodeOctahedral(grazing);
+        if (kind == 2 && i % 7 == 0) ph.direction = encodeOctahedral(-grazing); // from below
+        photons.push_back(ph);
+        histories.add({0, 7u + kind, 0});
+    }
+    GroupedPhotonMap map;
+    buildFloorMap(map, photons, histories);
+    ASSERT_EQ(map.groups().size(), 3u);
+    int compared = 0;
+    // Upright; tilted 5 degrees toward the grazing light (its photons stay above the receiver);
+    // 10 degrees away from it (some fall below: the proof must be refused).
+    const Vec3f tilts[] = {{0, 1, 0},
+                           {-std::sin(0.087f), std::cos(0.087f), 0},
+                           {std::sin(0.175f), std::cos(0.175f), 0}};
+    for (const Vec3f& n : tilts) {
+        const GroupQueryCounters before = map.counters();
+        int below = 0;
+        for (int i = 0; i < 300; ++i) {
+            const Vec3f q(0.1f + 0.8f * u(rng), 0, 0.1f + 0.8f * u(rng));
+            const RadianceEstimate two = expectPassesAgree(map, q, n, i);
+            compared += two.found > 0;
+            below += two.used < two.found;
+        }
+        const GroupQueryCounters after = map.counters();
+        const uint64_t groups = after.sideGroups - before.sideGroups;
+        const uint64_t proven = after.sideProven - before.sideProven;
+        EXPECT_GT(groups, 0u);
+        // Upright and tilted toward the light, the two groups lit from one side are proven;
+        // the two-sided group never is; tilted away, the grazing group is refused too.
+        EXPECT_GT(proven, 0u);
+        EXPECT_LT(proven, groups);
+        EXPECT_GT(below, 0); // the two-sided group's photons from below were found and dropped
+        if (n.x > 0) {
+            EXPECT_LT(proven * 3, groups * 2);
+        }
+    }
+    EXPECT_GT(compared, 800);
 }

@@ -259,6 +259,9 @@ RenderResult GpmIntegrator::render(const Scene& scene, const SceneDesc& desc,
                     cq ? double(c.coverageMicros) * 1e-6 / double(cq) : 1.0, "");
         r.stats.set("grouping", p + "_coverage_clamped_share",
                     cq ? 100.0 * double(c.coverageClamped) / double(cq) : 0.0, "%");
+        if (c.sideGroups > 0)
+            r.stats.set("grouping", p + "_side_proven_share",
+                        100.0 * double(c.sideProven) / double(c.sideGroups), "%");
     };
     perQuery(m_causticGroups, "caustic");
     perQuery(m_globalGroups, "global");
