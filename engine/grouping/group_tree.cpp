@@ -423,6 +423,12 @@ bool GroupedPhotonMap::region(const Vec3f& p, const Vec3f& n, std::vector<Region
     return true;
 }
 
+bool GroupedPhotonMap::regionIds(const Vec3f& p, const Vec3f& n,
+                                 std::span<const uint32_t>& out) const {
+    out = queryAt(*this, p, n).struck;
+    return true;
+}
+
 size_t GroupedPhotonMap::gatherFrom(std::span<const uint32_t> groups, const Vec3f& p, uint32_t k,
                                     float maxDist2, std::vector<GatheredPhoton>& out) const {
     thread_local std::vector<PhotonNeighbor> nb;

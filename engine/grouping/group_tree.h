@@ -129,6 +129,7 @@ public:
     float groupCoverage(uint32_t group, const Vec3f& p, const Vec3f& n, float r2, KernelKind kernel,
                         float inner = -1, bool wholeInside = false) const;
     bool region(const Vec3f& p, const Vec3f& n, std::vector<RegionEntry>& out) const override;
+    bool regionIds(const Vec3f& p, const Vec3f& n, std::span<const uint32_t>& out) const override;
     // Flux per unit boundary area of each group (relative power units), for region().
     const std::vector<float>& groupDensities() const { return m_density; }
 

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <limits>
+#include <span>
 #include <vector>
 
 namespace gpm {
@@ -66,6 +67,13 @@ public:
     virtual bool region(const Vec3f& p, const Vec3f& n, std::vector<RegionEntry>& out) const {
         (void)p, (void)n;
         out.clear();
+        return false;
+    }
+    // The ids region() would list, without their weights (pixel reuse compares these first: an
+    // identical list is similarity 1). Valid until this thread's next query at another point.
+    virtual bool regionIds(const Vec3f& p, const Vec3f& n, std::span<const uint32_t>& out) const {
+        (void)p, (void)n;
+        out = {};
         return false;
     }
 };

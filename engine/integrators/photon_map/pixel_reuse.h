@@ -4,6 +4,8 @@
 
 #include "engine/integrators/photon_map/estimate.h"
 
+#include <algorithm>
+#include <span>
 #include <vector>
 
 namespace gpm {
@@ -28,12 +30,21 @@ public:
             m_scratch = make();
             return m_scratch;
         }
-        const bool grouped = lookup.region(p, n, m_region);
+        // A grouped map's struck groups at p: a slot with the very same list shares at once
+        // (similarity 1); the weighted lists are built only for a slot whose list differs.
+        std::span<const uint32_t> ids;
+        const bool grouped = lookup.regionIds(p, n, ids);
+        bool haveRegion = false;
         for (int i = 0; i < m_used; ++i) {
             const Slot& sl = m_slots[i];
-            if (sl.facet == facet && dot(sl.n, n) > 0.999f &&
-                lengthSquared(p - sl.p) <= sl.reach2 &&
-                (!grouped || regionSimilarity(sl.region, m_region) >= kRegionSimilarity)) {
+            if (sl.facet != facet || dot(sl.n, n) <= 0.999f || lengthSquared(p - sl.p) > sl.reach2)
+                continue;
+            if (!grouped || std::equal(ids.begin(), ids.end(), sl.ids.begin(), sl.ids.end())) {
+                ++reused;
+                return sl.estimate;
+            }
+            if (!haveRegion) lookup.region(p, n, m_region), haveRegion = true;
+            if (regionSimilarity(sl.region, m_region) >= kRegionSimilarity) {
                 ++reused;
                 return sl.estimate;
             }
@@ -46,7 +57,13 @@ public:
         Slot& sl = m_slots[m_used++];
         sl.facet = facet, sl.p = p, sl.n = n, sl.reach2 = reuse * reuse * e.radius2;
         sl.estimate = e;
-        sl.region.assign(m_region.begin(), m_region.end());
+        if (grouped) {
+            // After make(), at the same point: the map's last query, no new search.
+            lookup.regionIds(p, n, ids);
+            sl.ids.assign(ids.begin(), ids.end());
+            if (!haveRegion) lookup.region(p, n, m_region);
+            sl.region.assign(m_region.begin(), m_region.end());
+        }
         return sl.estimate;
     }
 
@@ -56,6 +73,7 @@ private:
         Vec3f p, n;
         float reach2;
         RadianceEstimate estimate;
+        std::vector<uint32_t> ids;
         std::vector<PhotonLookup::RegionEntry> region;
     };
     Slot m_slots[kSlots];
