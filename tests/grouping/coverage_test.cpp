@@ -112,6 +112,7 @@ TEST(Coverage, ExactIntegralsUseTheEstimatesKernelProfiles) {
     }
 }
 
+namespace {
 // A map over floor photons (their receiving normals up), one history each.
 void buildFloorMap(GroupedPhotonMap& map, const std::vector<Photon>& photons,
                    const HistorySet& histories) {
@@ -136,6 +137,7 @@ RadianceEstimate expectPassesAgree(const GroupedPhotonMap& map, const Vec3f& q, 
         EXPECT_NEAR(one.radiance[c], two.radiance[c], 1e-5f * (1 + two.radiance[c])) << i;
     return two;
 }
+} // namespace
 
 // A Lambertian receiver's estimate is summed in the grouped map's own pass over the photons
 // (WeightedGather::lambertian); it must equal the general two-pass estimate: the same photons
