@@ -59,10 +59,9 @@ std::optional<SceneDesc> loadScene(const std::string& name) {
 }
 
 IntegratorKind integratorOf(const std::string& name) {
-    if (name == "gpm") return IntegratorKind::Gpm;
-    if (name == "pm") return IntegratorKind::Pm;
-    if (name == "pt") return IntegratorKind::Pt;
-    usage(("unknown integrator " + name).c_str());
+    IntegratorKind k;
+    if (!integratorFromString(name, k)) usage(("unknown integrator " + name).c_str());
+    return k;
 }
 
 double median(std::vector<double> v) {

@@ -87,18 +87,6 @@ void printErrors(const std::vector<SceneError>& errors) {
     for (const SceneError& e : errors) std::fprintf(stderr, "%s\n", e.format().c_str());
 }
 
-bool parseIntegrator(const std::string& s, IntegratorKind& k) {
-    if (s == "pt")
-        k = IntegratorKind::Pt;
-    else if (s == "pm")
-        k = IntegratorKind::Pm;
-    else if (s == "gpm")
-        k = IntegratorKind::Gpm;
-    else
-        return false;
-    return true;
-}
-
 std::string safeName(const std::string& name, const std::string& fallback) {
     std::string out;
     for (char c : name)
@@ -112,7 +100,7 @@ int renderOne(SceneDesc desc, const RenderArgs& a, const std::string& name) {
     if (a.threads) desc.render.threads = *a.threads;
     if (a.spp) desc.render.spp = *a.spp;
     if (a.seed) desc.render.seed = *a.seed;
-    if (!a.integrator.empty()) parseIntegrator(a.integrator, desc.render.integrator);
+    if (!a.integrator.empty()) integratorFromString(a.integrator, desc.render.integrator);
     if (a.maxMemoryMb) {
         // The server's estimate (server/limits.h), checked before anything is allocated.
         const uint64_t need = server::estimateMemoryBytes(desc);
@@ -178,7 +166,7 @@ int renderOne(SceneDesc desc, const RenderArgs& a, const std::string& name) {
 int runRender(const RenderArgs& a) {
     if (!a.integrator.empty()) {
         IntegratorKind k;
-        if (!parseIntegrator(a.integrator, k)) {
+        if (!integratorFromString(a.integrator, k)) {
             std::fprintf(stderr, "gpm: --integrator must be pt, pm or gpm (got \"%s\")\n",
                          a.integrator.c_str());
             return 2;

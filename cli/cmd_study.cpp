@@ -58,7 +58,9 @@ struct Row {
 };
 
 IntegratorKind kindOf(const std::string& m) {
-    return m == "pt" ? IntegratorKind::Pt : m == "pm" ? IntegratorKind::Pm : IntegratorKind::Gpm;
+    IntegratorKind k = IntegratorKind::Gpm;
+    integratorFromString(m, k);
+    return k;
 }
 
 // Caustic edge width: median 10-90 width along radial lines from the caustic region's centroid.

@@ -65,6 +65,8 @@ std::vector<RenderPassTimes> timeRenderPasses(const SceneDesc& scene,
                                               int rounds, int bands = 1,
                                               const RenderControl& control = {});
 
+// Writes DIR/NAME.exr (half RGB, or float), DIR/NAME.png (tone-mapped preview),
+// DIR/NAME.stats.json and DIR/NAME.stats.md; each written to a temporary name and renamed.
 struct OutputOptions {
     bool floatExr = false;
 };

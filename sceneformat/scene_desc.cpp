@@ -13,6 +13,11 @@ const char* toString(IntegratorKind k) {
     }
     return "?";
 }
+bool integratorFromString(const std::string& name, IntegratorKind& k) {
+    for (IntegratorKind c : {IntegratorKind::Gpm, IntegratorKind::Pm, IntegratorKind::Pt})
+        if (name == toString(c)) return k = c, true;
+    return false;
+}
 const char* toString(SpectralMode m) {
     switch (m) {
     case SpectralMode::Auto: return "auto";

@@ -18,6 +18,8 @@ enum class SpectralMode { Auto, On, Off };
 enum class KernelKind { Silverman, Cone, Epanechnikov, Box };
 
 const char* toString(IntegratorKind k);
+// The kind toString names ("gpm", "pm", "pt"); false for any other name.
+bool integratorFromString(const std::string& name, IntegratorKind& k);
 const char* toString(SpectralMode m);
 const char* toString(KernelKind k);
 

@@ -974,6 +974,10 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
             // holds 1 / share once the group's share is known).
             const float invR2 = r2 > 0 ? 1.0f / r2 : 0.0f, invArea = invR2 * kInvPi;
             const float invCu = 1.0f / cu;
+            // The Lambertian side test, made only for a group not proven (sideSure).
+            auto onLitSide = [&](const GatheredPhoton& x) {
+                return sideSure[x.source] || dot(x.photon->incident(), n) > 0;
+            };
             Vec3f summed(0, 0, 0);
             uint32_t used = 0;
             for (size_t i = 0; r2 > 0 && i < found.size(); ++i) {
@@ -982,8 +986,7 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
                 if (exhausted && !(x.d2 < r2)) w = invArea;
                 if (w == 0) { // the farthest photon (it sets r): no share needed for it
                     if (keepWeights) out.weight[i] = 0;
-                    if (out.lambertian)
-                        used += sideSure[x.source] || dot(x.photon->incident(), n) > 0;
+                    if (out.lambertian) used += onLitSide(x);
                     continue;
                 }
                 float ic = m_settings.perGroupCoverage ? slot[x.source] : invCu;
@@ -995,7 +998,7 @@ bool GroupedPhotonMap::gatherWeighted(const Vec3f& p, const Vec3f& n, uint32_t k
                 }
                 const float wc = w * ic;
                 if (keepWeights) out.weight[i] = wc;
-                if (out.lambertian && (sideSure[x.source] || dot(x.photon->incident(), n) > 0)) {
+                if (out.lambertian && onLitSide(x)) {
                     summed += x.photon->relativePower() * wc;
                     ++used;
                 }

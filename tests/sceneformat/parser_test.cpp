@@ -25,6 +25,19 @@ TEST(Parser, MinimalSceneGetsDefaults) {
     EXPECT_TRUE(s.ignoredForIntegrator.empty());
 }
 
+// The CLI, the study and the benchmarks name integrators as scene files do.
+TEST(Parser, IntegratorNamesRoundTrip) {
+    for (IntegratorKind k : {IntegratorKind::Gpm, IntegratorKind::Pm, IntegratorKind::Pt}) {
+        IntegratorKind got = k == IntegratorKind::Pt ? IntegratorKind::Gpm : IntegratorKind::Pt;
+        EXPECT_TRUE(integratorFromString(toString(k), got)) << toString(k);
+        EXPECT_EQ(got, k);
+    }
+    IntegratorKind untouched = IntegratorKind::Pm;
+    for (const char* bad : {"", "GPM", "gmp", "sppm", "pm "})
+        EXPECT_FALSE(integratorFromString(bad, untouched)) << bad;
+    EXPECT_EQ(untouched, IntegratorKind::Pm);
+}
+
 TEST(Parser, EveryRenderAndCameraKeyIsRead) {
     SceneDesc s = parseOk(R"(version: 1
 name: full
