@@ -8,8 +8,8 @@
 // GPM_BENCH_CAUSTIC overrides the photon count.
 #include "engine/integrators/gpm/gpm_integrator.h"
 #include "engine/integrators/integrator.h"
-#include "engine/integrators/photon_map/photon_tracer.h"
-#include "engine/integrators/photon_map/pixel_reuse.h"
+#include "engine/photon_map/photon_tracer.h"
+#include "engine/photon_map/pixel_reuse.h"
 #include "engine/scene/scene.h"
 #include "sceneformat/parser.h"
 

@@ -1,7 +1,7 @@
 // The photon kd-tree against nanoflann on the same 1M points: build time and k-NN (N = 50)
 // queries per second, single-threaded, on a volume (uniform cube) and a surface point set (photons
 // lie on surfaces). Run: build/benchmarks/kdtree_bench
-#include "engine/integrators/photon_map/kd_tree.h"
+#include "engine/photon_map/kd_tree.h"
 
 #include <benchmark/benchmark.h>
 #include <nanoflann.hpp>

@@ -1,9 +1,9 @@
 // Photon pass throughput on the diamond scene (scenes/brilliant.yaml): photons and rays per second
 // beside bare Embree rays into the same scene, and k-NN (N = 50) queries per second on the 1M
 // caustic photons it stores. Run: build/benchmarks/photon_bench [--benchmark_filter=...]
-#include "engine/integrators/photon_map/estimate.h"
-#include "engine/integrators/photon_map/photon_tracer.h"
-#include "engine/sampling/rng.h"
+#include "engine/photon_map/estimate.h"
+#include "engine/photon_map/photon_tracer.h"
+#include "core/rng.h"
 #include "engine/scene/scene.h"
 #include "sceneformat/parser.h"
 

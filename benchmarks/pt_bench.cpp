@@ -3,7 +3,7 @@
 // Run: build/benchmarks/pt_bench   (scenes: a glass icosphere in a box, a round brilliant)
 #include "engine/integrators/path_tracer.h"
 #include "engine/render.h"
-#include "engine/sampling/rng.h"
+#include "core/rng.h"
 #include "engine/scene/scene.h"
 #include "sceneformat/gems/gem.h"
 #include "sceneformat/primitives.h"

@@ -2,10 +2,10 @@
 // DIR] [--force]`: validates every item, renders each (resumable: complete items are skipped),
 // then writes a captioned contact sheet and one stats table (Markdown + CSV) for the catalog.
 #include "cli/commands.h"
-#include "engine/analysis/batch.h"
-#include "engine/analysis/contact_sheet.h"
-#include "engine/analysis/run_check.h"
-#include "engine/analysis/table.h"
+#include "experiments/batch.h"
+#include "experiments/contact_sheet.h"
+#include "experiments/run_check.h"
+#include "experiments/table.h"
 #include "engine/output/output.h"
 #include "sceneformat/parser.h"
 

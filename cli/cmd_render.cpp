@@ -5,7 +5,7 @@
 #include "cli/commands.h"
 #include "engine/render.h"
 #include "sceneformat/parser.h"
-#include "server/limits.h"
+#include "engine/memory_estimate.h"
 
 #include <atomic>
 #include <csignal>
@@ -102,8 +102,8 @@ int renderOne(SceneDesc desc, const RenderArgs& a, const std::string& name) {
     if (a.seed) desc.render.seed = *a.seed;
     if (!a.integrator.empty()) integratorFromString(a.integrator, desc.render.integrator);
     if (a.maxMemoryMb) {
-        // The server's estimate (server/limits.h), checked before anything is allocated.
-        const uint64_t need = server::estimateMemoryBytes(desc);
+        // The engine's estimate (engine/memory_estimate.h), checked before anything is allocated.
+        const uint64_t need = estimateMemoryBytes(desc);
         const uint64_t limit = *a.maxMemoryMb << 20;
         if (need > limit) {
             std::fprintf(stderr,

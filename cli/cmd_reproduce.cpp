@@ -3,12 +3,12 @@
 // energy, caustic edge width, noise, LOD curves, Table 5.1 times) and writes a results page with
 // small images and plots. Resumable: renders whose outputs match the scene hash are reused.
 #include "cli/commands.h"
-#include "engine/analysis/batch.h"
-#include "engine/analysis/caustic_region.h"
-#include "engine/analysis/image_metrics.h"
-#include "engine/analysis/plot.h"
-#include "engine/analysis/table.h"
-#include "engine/analysis/uv_sphere.h"
+#include "experiments/batch.h"
+#include "experiments/caustic_region.h"
+#include "experiments/image_metrics.h"
+#include "experiments/plot.h"
+#include "experiments/table.h"
+#include "experiments/uv_sphere.h"
 #include "engine/output/output.h"
 #include "sceneformat/parser.h"
 
@@ -509,7 +509,7 @@ int runReproduce(const ReproduceArgs& a) {
           "pixels: Sobel gradient maxima in its top 5% or above half the strongest, 2 px apart, "
           "steps of at least 10% of the region's 99th percentile that keep to their side for "
           "1.5 px beyond each crossing, so hot pixels do not count; `edgeNormalWidth` in "
-          "engine/analysis/image_metrics.h), ± a bootstrap standard error of that median (a "
+          "experiments/image_metrics.h), ± a bootstrap standard error of that median (a "
           "lower bound: edge pixels on one beam are not independent); it needs no centre. Two "
           "differ when more than two combined standard errors apart.\n\n";
     if (energy.count("sphere_gpm_unmerged")) {

@@ -7,12 +7,12 @@
 // Without --reference the reference is a pt render at --reference-spp, cached in DIR (reused while
 // the scene is unchanged).
 #include "cli/commands.h"
-#include "engine/analysis/batch.h"
-#include "engine/analysis/caustic_region.h"
-#include "engine/analysis/curves.h"
-#include "engine/analysis/image_metrics.h"
-#include "engine/analysis/plot.h"
-#include "engine/analysis/table.h"
+#include "experiments/batch.h"
+#include "experiments/caustic_region.h"
+#include "experiments/curves.h"
+#include "experiments/image_metrics.h"
+#include "experiments/plot.h"
+#include "experiments/table.h"
 #include "engine/output/output.h"
 #include "sceneformat/parser.h"
 

@@ -1,8 +1,8 @@
-# The renderer: Embree scene, materials, spectral transport, integrators, photon maps, grouping.
+# The renderer: Embree scene, materials, spectral transport, photon maps, grouping, integrators and
+# outputs. It reads a SceneDesc and links no parser.
 file(GLOB_RECURSE ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(engine STATIC ${ENGINE_SOURCES})
 target_include_directories(engine PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_definitions(engine PRIVATE GPM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(engine
-  PUBLIC sceneformat nlohmann_json::nlohmann_json TBB::tbb
+  PUBLIC scenedesc core nlohmann_json::nlohmann_json TBB::tbb
   PRIVATE embree OpenMeshCore OpenMeshTools PkgConfig::OIIO spdlog::spdlog Threads::Threads)

@@ -3,7 +3,7 @@
 #include "engine/render.h"
 
 #include "engine/integrators/integrator.h"
-#include "engine/integrators/photon_map/pm_integrator.h"
+#include "engine/integrators/pm/pm_integrator.h"
 #include "engine/scene/scene.h"
 
 #include <tbb/global_control.h>

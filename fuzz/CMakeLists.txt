@@ -30,8 +30,10 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(Threads REQUIRED)
 
-# The parser, catalogs, gem generators and mesh loading, as in sceneformat/CMakeLists.txt.
-file(GLOB_RECURSE FUZZ_SCENEFORMAT_SOURCES CONFIGURE_DEPENDS ${GPM_ROOT}/sceneformat/*.cpp)
+# The parser, catalogs, gem generators and mesh loading, as in sceneformat/CMakeLists.txt, with
+# the layers below it (scenedesc, core).
+file(GLOB_RECURSE FUZZ_SCENEFORMAT_SOURCES CONFIGURE_DEPENDS ${GPM_ROOT}/sceneformat/*.cpp
+  ${GPM_ROOT}/scenedesc/*.cpp ${GPM_ROOT}/core/*.cpp)
 add_library(fuzz_sceneformat STATIC ${FUZZ_SCENEFORMAT_SOURCES})
 target_include_directories(fuzz_sceneformat PUBLIC ${GPM_ROOT})
 target_link_libraries(fuzz_sceneformat
@@ -39,7 +41,7 @@ target_link_libraries(fuzz_sceneformat
   PRIVATE yaml-cpp OpenMeshCore spdlog::spdlog)
 
 # The HTTP layer: server/ and jobs/ without the engine backend (renders are faked by the target),
-# plus the engine files they need (RenderStats, version, the captioned catalog contact sheet).
+# plus the memory estimate (engine) and the captioned catalog contact sheet (experiments).
 file(GLOB FUZZ_SERVER_SOURCES CONFIGURE_DEPENDS ${GPM_ROOT}/server/*.cpp)
 file(GLOB FUZZ_JOBS_SOURCES CONFIGURE_DEPENDS ${GPM_ROOT}/jobs/*.cpp)
 list(FILTER FUZZ_JOBS_SOURCES EXCLUDE REGEX "engine_backend\\.cpp$")
@@ -50,10 +52,10 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
   ${GPM_ROOT}/server/openapi.yaml ${GPM_ROOT}/server/dashboard.html
   ${GPM_ROOT}/server/embedded.cpp.in)
 add_library(fuzz_server STATIC ${FUZZ_SERVER_SOURCES} ${FUZZ_JOBS_SOURCES}
-  ${CMAKE_CURRENT_BINARY_DIR}/embedded.cpp ${GPM_ROOT}/engine/stats.cpp
-  ${GPM_ROOT}/engine/version.cpp ${GPM_ROOT}/engine/analysis/contact_sheet.cpp)
+  ${CMAKE_CURRENT_BINARY_DIR}/embedded.cpp ${GPM_ROOT}/experiments/contact_sheet.cpp
+  ${GPM_ROOT}/engine/memory_estimate.cpp)
 target_include_directories(fuzz_server PUBLIC ${GPM_ROOT})
-target_compile_definitions(fuzz_server PRIVATE GPM_VERSION="fuzz")
+target_compile_definitions(fuzz_sceneformat PRIVATE GPM_VERSION="fuzz")
 target_link_libraries(fuzz_server PUBLIC fuzz_sceneformat nlohmann_json::nlohmann_json
   PkgConfig::HTTPLIB PkgConfig::OIIO spdlog::spdlog SQLite::SQLite3 Threads::Threads)
 if(LIBPQ_FOUND)

@@ -2,7 +2,7 @@
 // parser and the engine.
 #pragma once
 
-#include "sceneformat/scene_desc.h"
+#include "scenedesc/scene_desc.h"
 
 #include <optional>
 #include <string>

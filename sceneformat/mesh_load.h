@@ -1,7 +1,7 @@
 // Loading triangle meshes from OBJ/PLY/OFF/STL files (OpenMesh), with a topology report.
 #pragma once
 
-#include "sceneformat/scene_desc.h"
+#include "scenedesc/scene_desc.h"
 
 #include <string>
 #include <vector>

@@ -14,24 +14,6 @@
 namespace gpm {
 namespace detail {
 
-std::string fmtNum(double v) {
-    char buf[64];
-    for (int p = 15; p <= 17; ++p) {
-        std::snprintf(buf, sizeof buf, "%.*g", p, v);
-        if (std::strtod(buf, nullptr) == v) break;
-    }
-    return buf;
-}
-
-std::string fmtNum(float v) {
-    char buf[64];
-    for (int p = 6; p <= 9; ++p) {
-        std::snprintf(buf, sizeof buf, "%.*g", p, double(v));
-        if (std::strtof(buf, nullptr) == v) break;
-    }
-    return buf;
-}
-
 bool readTextFile(const std::string& path, std::string& text) {
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec)) return false;

@@ -1,7 +1,8 @@
 // Scene and catalog files to validated SceneDescs, with every error located (file:line:column).
 #pragma once
 
-#include "sceneformat/scene_desc.h"
+#include "scenedesc/printer.h"
+#include "scenedesc/scene_desc.h"
 
 #include <optional>
 #include <string>
@@ -61,8 +62,5 @@ bool isCatalogFile(const std::string& path);
 CatalogParseResult parseCatalogFile(const std::string& path, const ParseOptions& options = {});
 CatalogParseResult parseCatalogText(const std::string& text, const std::string& virtualName,
                                     const std::string& baseDir, const ParseOptions& options = {});
-
-// The fully defaulted scene as YAML in the scene language; parse(print(x)) == x.
-std::string printScene(const SceneDesc& scene);
 
 } // namespace gpm

@@ -1,7 +1,7 @@
 // Primitive meshes (quad, icosphere, box) and applying an object transform to a mesh.
 #pragma once
 
-#include "sceneformat/scene_desc.h"
+#include "scenedesc/scene_desc.h"
 
 #include <array>
 

@@ -2,6 +2,7 @@
 // scene parser, the object parser and the catalog expander.
 #pragma once
 
+#include "scenedesc/number_text.h"
 #include "sceneformat/yaml_read.h"
 
 namespace gpm::detail {
@@ -23,9 +24,5 @@ bool parseIor(const YAML::Node& n, const std::string& path, Reader& rd, IorDesc&
 
 // Sorts errors into file order (stable for equal locations).
 void sortErrors(std::vector<SceneError>& errors);
-
-// Canonical number text that reads back to the same value.
-std::string fmtNum(double v);
-std::string fmtNum(float v);
 
 } // namespace gpm::detail

@@ -1,7 +1,7 @@
 // Captions for the server's contact sheet; the composition is the library's, shared with the CLI.
 #include "server/contact_sheet.h"
 
-#include "engine/analysis/contact_sheet.h"
+#include "experiments/contact_sheet.h"
 
 #include <exception>
 

@@ -1,5 +1,5 @@
 // A catalog's contact sheet on the server: the captions `gpm catalog` puts under each preview (the
-// item's name and the values its matrix set), composed by engine/analysis/contact_sheet.h.
+// item's name and the values its matrix set), composed by experiments/contact_sheet.h.
 #pragma once
 
 #include <nlohmann/json.hpp>

@@ -1,25 +1,11 @@
-// Submission limit checks and the memory estimate behind them.
+// Submission limit checks.
 #include "server/limits.h"
+
+#include "engine/memory_estimate.h"
 
 #include <cstdio>
 
 namespace gpm::server {
-
-uint64_t estimateMemoryBytes(const SceneDesc& s) {
-    const uint64_t pixels = uint64_t(s.render.width) * s.render.height;
-    const uint64_t layers = 1 + s.render.aovs.size();
-    uint64_t bytes = pixels * layers * 12 * 3; // Vec3f per layer: accumulate, output, EXR copy
-    uint64_t triangles = 0;
-    for (auto& o : s.objects)
-        if (o.mesh) triangles += o.mesh->triangleCount();
-    bytes += triangles * 160; // positions, indices, facet ids, BVH nodes
-    if (s.render.integrator != IntegratorKind::Pt) {
-        const uint64_t photons = s.render.photons.caustic + s.render.photons.global;
-        bytes += photons * 32 * 2; // 32-byte records, traced then reordered into the kd-tree
-        if (s.render.integrator == IntegratorKind::Gpm) bytes += s.render.photons.caustic * 96;
-    }
-    return bytes + (64ull << 20); // the process itself
-}
 
 static std::string fmtBytes(uint64_t b) {
     char buf[64];

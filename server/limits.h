@@ -2,7 +2,7 @@
 // the check that turns a parsed scene into located, readable refusals.
 #pragma once
 
-#include "sceneformat/scene_desc.h"
+#include "scenedesc/scene_desc.h"
 
 #include <cstdint>
 #include <string>
@@ -24,11 +24,6 @@ struct LimitViolation {
     std::string path;    // "render.width"
     std::string message; // "width 8192 exceeds this server's limit of 4096"
 };
-
-// A deliberately rough upper estimate of a render's peak memory: film buffers (colour and AOVs,
-// accumulation and output), the triangles with Embree's BVH, photon maps with their kd-trees and,
-// for gpm, the per-photon history used by grouping.
-uint64_t estimateMemoryBytes(const SceneDesc& scene);
 
 std::vector<LimitViolation> checkLimits(const SceneDesc& scene, const Limits& limits);
 

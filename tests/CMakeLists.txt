@@ -5,7 +5,7 @@ foreach(area sceneformat engine photon grouping analysis jobs server robustness)
   file(GLOB AREA_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
   if(AREA_SOURCES)
     add_executable(${area}_tests ${AREA_SOURCES})
-    target_link_libraries(${area}_tests PRIVATE engine sceneformat jobs server GTest::gtest
+    target_link_libraries(${area}_tests PRIVATE engine sceneformat experiments jobs server GTest::gtest
       GTest::gtest_main GTest::gmock embree OpenMeshCore OpenMeshTools PkgConfig::OIIO
       PkgConfig::HTTPLIB spdlog::spdlog yaml-cpp SQLite::SQLite3 TBB::tbb)
     target_include_directories(${area}_tests PRIVATE ${PROJECT_SOURCE_DIR})
@@ -17,3 +17,9 @@ foreach(area sceneformat engine photon grouping analysis jobs server robustness)
       PROPERTIES LABELS ${area} ENVIRONMENT "GPM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
   endif()
 endforeach()
+
+# The layering check (scripts/check_layers.py): includes point down, no source file over 600 lines.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME Layers.IncludesPointDown
+  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(Layers.IncludesPointDown PROPERTIES LABELS layers)

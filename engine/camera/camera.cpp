@@ -1,7 +1,7 @@
 // Pinhole and thin-lens camera ray generation.
 #include "engine/camera/camera.h"
 
-#include "engine/materials/material.h"
+#include "core/sampling.h"
 
 #include <cmath>
 

@@ -2,9 +2,9 @@
 // (0,0) the top-left corner of the image, x right, y down.
 #pragma once
 
-#include "engine/core/math.h"
-#include "engine/scene/ray.h"
-#include "sceneformat/scene_desc.h"
+#include "core/math.h"
+#include "core/ray.h"
+#include "scenedesc/scene_desc.h"
 
 namespace gpm {
 

@@ -2,7 +2,7 @@
 // (4.5.1 a-f): photons projected onto the plane at the pivot C, an extended Graham scan around C.
 #pragma once
 
-#include "engine/core/math.h"
+#include "core/math.h"
 
 #include <cstdint>
 #include <span>

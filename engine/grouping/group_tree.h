@@ -5,8 +5,8 @@
 
 #include "engine/grouping/boundary.h"
 #include "engine/grouping/cluster.h"
-#include "engine/integrators/photon_map/estimate.h"
-#include "engine/integrators/photon_map/kd_tree.h"
+#include "engine/photon_map/estimate.h"
+#include "engine/photon_map/kd_tree.h"
 
 #include <algorithm>
 #include <tbb/enumerable_thread_specific.h>

@@ -1,7 +1,7 @@
 // QEM-driven facet merging with OpenMesh (kept out of headers) and the merge loop.
 #include "engine/grouping/merge.h"
 
-#include "engine/stats.h"
+#include "core/stats.h"
 
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Tools/Decimater/DecimaterT.hh>

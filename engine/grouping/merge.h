@@ -4,7 +4,7 @@
 // Only labels change: the rendered geometry is never simplified and photons are never re-traced.
 #pragma once
 
-#include "engine/core/math.h"
+#include "core/math.h"
 #include "engine/grouping/cluster.h"
 
 #include <array>

@@ -1,7 +1,7 @@
 // The explicit integrator factory table: one row per integrator kind linked into this build.
 #include "engine/integrators/gpm/gpm_integrator.h"
 #include "engine/integrators/integrator.h"
-#include "engine/integrators/photon_map/pm_integrator.h"
+#include "engine/integrators/pm/pm_integrator.h"
 
 #include <stdexcept>
 #include <string>

@@ -3,8 +3,9 @@
 // and following specular chains from the camera.
 #pragma once
 
-#include "engine/render.h"
-#include "engine/sampling/rng.h"
+#include "engine/render_control.h"
+#include "core/rng.h"
+#include "engine/scene/interior.h"
 #include "engine/scene/scene.h"
 #include "engine/spectral/spectrum.h"
 
@@ -28,7 +29,7 @@ public:
 // std::runtime_error("integrator pm is not available in this build") for kinds not linked in.
 std::unique_ptr<Integrator> makeIntegrator(IntegratorKind kind);
 std::unique_ptr<Integrator> makePathTracer();          // engine/integrators/path_tracer.cpp
-std::unique_ptr<Integrator> makePhotonMapIntegrator(); // engine/integrators/photon_map/ (D)
+std::unique_ptr<Integrator> makePhotonMapIntegrator(); // engine/integrators/pm/ (D)
 std::unique_ptr<Integrator> makeGpmIntegrator();       // engine/integrators/gpm/ (E)
 
 // ---- the per-pixel loop -------------------------------------------------------------------
@@ -116,15 +117,6 @@ SampledSpectrum estimateDirect(const Scene& scene, const Hit& hit, const Vec3f& 
 // prevP with normal prevN) on light `lightIndex` at distance dist along wi.
 float misEmissionWeight(const Scene& scene, int lightIndex, const Vec3f& prevP, const Vec3f& prevN,
                         const Vec3f& wi, float dist, float bsdfPdf);
-
-// Applies Beer-Lambert absorption for the segment that ended at `hit` when it ran inside an
-// absorbing dielectric (the hit is on the back face of a dielectric).
-inline void applyInteriorAbsorption(const Hit& hit, const SampledWavelengths& wl,
-                                    SampledSpectrum& beta) {
-    if (!hit.frontFace && hit.material->type() == MaterialType::Dielectric &&
-        hit.material->hasAbsorption())
-        beta *= hit.material->transmittance(hit.t, wl);
-}
 
 // Follows a camera ray through delta (mirror/dielectric) bounces until it reaches a non-delta
 // surface, escapes, hits a light, or exceeds maxDepth. Emission met on the way (area lights,

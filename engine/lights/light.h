@@ -3,10 +3,10 @@
 // (sampleEmission); one non-virtual class switching on the type.
 #pragma once
 
-#include "engine/core/math.h"
-#include "engine/scene/ray.h"
+#include "core/math.h"
+#include "core/ray.h"
 #include "engine/spectral/spectrum.h"
-#include "sceneformat/scene_desc.h"
+#include "scenedesc/scene_desc.h"
 
 #include <vector>
 

@@ -3,9 +3,10 @@
 // `ng` is the unit geometric normal as the triangle winds (either side may face wo).
 #pragma once
 
-#include "engine/core/math.h"
+#include "core/math.h"
+#include "core/sampling.h"
 #include "engine/spectral/spectrum.h"
-#include "sceneformat/scene_desc.h"
+#include "scenedesc/scene_desc.h"
 
 #include <vector>
 
@@ -88,12 +89,5 @@ private:
     float m_iorConstant = 1.5f;
     std::vector<float> m_iorTable; // n at 360..830 nm, 1 nm steps (dispersive only)
 };
-
-// Cosine-weighted hemisphere sample around +z (Malley's method on a concentric disk).
-Vec3f sampleCosineHemisphere(const Vec2f& u);
-Vec2f sampleConcentricDisk(const Vec2f& u);
-Vec3f sampleUniformSphere(const Vec2f& u);
-// Uniform direction in the cone around +z with cos θ >= cosMax.
-Vec3f sampleUniformCone(const Vec2f& u, float cosMax);
 
 } // namespace gpm

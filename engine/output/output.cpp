@@ -1,5 +1,6 @@
 // EXR / PNG / stats writing through OpenImageIO, atomically (temp name + rename).
 #include "engine/output/output.h"
+#include "core/version.h"
 
 #include <OpenImageIO/imageio.h>
 

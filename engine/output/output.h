@@ -2,8 +2,9 @@
 // and the stats files. Every file is written to a temporary name and renamed into place.
 #pragma once
 
-#include "engine/image.h"
-#include "engine/render.h"
+#include "core/image.h"
+#include "engine/render_control.h"
+#include "scenedesc/scene_desc.h"
 
 #include <cstdint>
 #include <map>
@@ -28,5 +29,13 @@ void writeTextFile(const std::string& path, const std::string& text);
 
 // Reads an EXR back (tests, tools): RGB into pixels, "<layer>.R/G/B" into aovs.
 Image readExr(const std::string& path, std::map<std::string, std::string>* metadata = nullptr);
+
+// Writes DIR/NAME.exr (half RGB, or float), DIR/NAME.png (tone-mapped preview),
+// DIR/NAME.stats.json and DIR/NAME.stats.md; each written to a temporary name and renamed.
+struct OutputOptions {
+    bool floatExr = false;
+};
+void writeOutputs(const RenderResult& result, const SceneDesc& scene, const std::string& dir,
+                  const std::string& name, const OutputOptions& options = {});
 
 } // namespace gpm

@@ -1,7 +1,7 @@
 // Embree 3 scene construction and ray queries; per-thread ray counters.
 #include "engine/scene/scene.h"
 
-#include "engine/stats.h"
+#include "core/stats.h"
 
 #include <embree3/rtcore.h>
 #include <spdlog/spdlog.h>

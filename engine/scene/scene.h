@@ -5,9 +5,9 @@
 #include "engine/camera/camera.h"
 #include "engine/lights/light.h"
 #include "engine/materials/material.h"
-#include "engine/scene/ray.h"
+#include "core/ray.h"
 #include "engine/spectral/spectrum.h"
-#include "sceneformat/scene_desc.h"
+#include "scenedesc/scene_desc.h"
 
 #include <cstdint>
 #include <memory>

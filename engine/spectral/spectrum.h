@@ -2,7 +2,7 @@
 // and the ColorMode switch that lets integrators carry RGB in the same type when spectral is off.
 #pragma once
 
-#include "engine/core/math.h"
+#include "core/math.h"
 
 #include <cmath>
 

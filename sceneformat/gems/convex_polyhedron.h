@@ -2,7 +2,7 @@
 // closed, outward, exactly planar triangle mesh. Internal to the gem generators.
 #pragma once
 
-#include "sceneformat/scene_desc.h"
+#include "scenedesc/scene_desc.h"
 
 #include <string>
 #include <vector>

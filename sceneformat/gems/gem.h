@@ -1,7 +1,7 @@
 // Gem cut generators: closed, outward-oriented, flat-faceted triangle meshes with facet ids.
 #pragma once
 
-#include "sceneformat/scene_desc.h"
+#include "scenedesc/scene_desc.h"
 
 #include <map>
 #include <string>

@@ -1,5 +1,5 @@
 // `gpm catalog` resumability and `gpm study` tables, run through the real binary on tiny scenes.
-#include "engine/analysis/run_check.h"
+#include "experiments/run_check.h"
 
 #include <gtest/gtest.h>
 

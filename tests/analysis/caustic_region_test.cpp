@@ -1,5 +1,5 @@
 // The caustic region gpm study and gpm reproduce share.
-#include "engine/analysis/caustic_region.h"
+#include "experiments/caustic_region.h"
 #include "sceneformat/parser.h"
 
 #include <gtest/gtest.h>

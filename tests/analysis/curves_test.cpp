@@ -1,5 +1,5 @@
 // Lower envelopes, tolerant targets and whole-overlap leads of gpm study's curves.
-#include "engine/analysis/curves.h"
+#include "experiments/curves.h"
 
 #include <gtest/gtest.h>
 

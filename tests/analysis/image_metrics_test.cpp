@@ -1,5 +1,5 @@
 // Image metrics against synthetic images whose error and edge width are known in closed form.
-#include "engine/analysis/image_metrics.h"
+#include "experiments/image_metrics.h"
 
 #include <gtest/gtest.h>
 

@@ -2,7 +2,7 @@
 // body power, power-proportional selection; pinhole and thin-lens rays.
 #include "engine/camera/camera.h"
 #include "engine/lights/light.h"
-#include "engine/sampling/rng.h"
+#include "core/rng.h"
 #include "tests/engine/test_scenes.h"
 
 #include <gtest/gtest.h>

@@ -1,6 +1,6 @@
 // Materials: chi-square tests of the sampling, Fresnel and total internal reflection, dispersion.
 #include "engine/materials/material.h"
-#include "engine/sampling/rng.h"
+#include "core/rng.h"
 #include "tests/engine/test_scenes.h"
 
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 // Colour science: CMF fit, RGB↔spectrum round trips, wavelength sampling, black bodies, RNG.
-#include "engine/sampling/rng.h"
+#include "core/rng.h"
 #include "engine/spectral/spectrum.h"
 
 #include <gtest/gtest.h>

@@ -2,7 +2,7 @@
 #pragma once
 
 #include "sceneformat/primitives.h"
-#include "sceneformat/scene_desc.h"
+#include "scenedesc/scene_desc.h"
 
 #include <memory>
 #include <string>

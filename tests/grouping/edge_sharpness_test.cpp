@@ -3,9 +3,9 @@
 // edge is the narrower where that radius is wider than the beams' own penumbrae (docs/gpm.md,
 // "Edge sharpness against photon count"). Measured as `gpm reproduce` does: the edge-normal width
 // of the caustic layer over the floor part of PM's caustic region (floorCausticRegion).
-#include "engine/analysis/caustic_region.h"
-#include "engine/integrators/photon_map/kd_tree.h"
-#include "engine/integrators/photon_map/photon_tracer.h"
+#include "experiments/caustic_region.h"
+#include "engine/photon_map/kd_tree.h"
+#include "engine/photon_map/photon_tracer.h"
 #include "engine/render.h"
 #include "engine/scene/scene.h"
 #include "sceneformat/parser.h"

@@ -3,7 +3,7 @@
 // the grouped map (minus the reported dropped share), up to the edge blur at the floor's rim.
 #include "engine/grouping/group_tree.h"
 #include "engine/integrators/gpm/gpm_integrator.h"
-#include "engine/integrators/photon_map/photon_tracer.h"
+#include "engine/photon_map/photon_tracer.h"
 #include "engine/scene/scene.h"
 #include "sceneformat/parser.h"
 #include "tests/photon/pm_scenes.h"

@@ -2,9 +2,9 @@
 // only grows, and the dissertation's 32,512-face sphere merges in well under a few seconds.
 #include "engine/grouping/merge.h"
 #include "engine/integrators/gpm/gpm_integrator.h"
-#include "engine/integrators/photon_map/photon_tracer.h"
+#include "engine/photon_map/photon_tracer.h"
 #include "engine/scene/scene.h"
-#include "engine/stats.h"
+#include "core/stats.h"
 #include "sceneformat/parser.h"
 #include "test_meshes.h"
 

@@ -1,6 +1,6 @@
 // The radiance estimate against analytic irradiance: uniform photon density on a plane, each
 // kernel, the max-radius cap, and the below-the-surface direction filter.
-#include "engine/integrators/photon_map/estimate.h"
+#include "engine/photon_map/estimate.h"
 
 #include <gtest/gtest.h>
 

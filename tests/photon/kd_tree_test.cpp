@@ -1,6 +1,6 @@
 // The photon kd-tree against a brute-force scan, on random, clustered and degenerate point sets;
 // and the packed photon fields (half power, octahedral direction).
-#include "engine/integrators/photon_map/kd_tree.h"
+#include "engine/photon_map/kd_tree.h"
 
 #include <gtest/gtest.h>
 

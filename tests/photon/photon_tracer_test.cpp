@@ -1,7 +1,7 @@
 // The photon pass: Russian roulette is unbiased (stored flux in a closed box against the analytic
 // geometric series), maps are identical for 1 and 2 threads, histories are well formed, maps
 // reach their targets at a photon boundary.
-#include "engine/integrators/photon_map/photon_tracer.h"
+#include "engine/photon_map/photon_tracer.h"
 #include "engine/scene/scene.h"
 #include "pm_scenes.h"
 

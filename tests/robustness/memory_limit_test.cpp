@@ -1,7 +1,7 @@
 // Resource honesty: a scene whose photon maps would not fit the memory limit is refused before
 // rendering, with the estimate in the message (gpm render --max-memory-mb, and the server's
-// --max-memory-mb); the estimate (server/limits.h) bounds what a render reports using.
-#include "server/limits.h"
+// --max-memory-mb); the estimate (engine/memory_estimate.h) bounds what a render reports using.
+#include "engine/memory_estimate.h"
 #include "tests/robustness/robustness_util.h"
 #include "tests/server/test_util.h"
 
@@ -94,7 +94,7 @@ TEST(MemoryLimit, EstimateBoundsTheMemoryARenderReports) {
         for (auto& e : r.stats.entries())
             if (e.section == "memory" && e.key != "peak_rss")
                 if (auto* v = std::get_if<int64_t>(&e.value)) reported += double(*v);
-        const double estimate = double(gpm::server::estimateMemoryBytes(s));
+        const double estimate = double(gpm::estimateMemoryBytes(s));
         std::printf("[          ] %s: reported %.1f MiB of maps, estimate %.1f MiB\n", integ,
                     reported / 1048576.0, estimate / 1048576.0);
         EXPECT_GT(reported, 0.0) << integ << ": the render reports its map memory";

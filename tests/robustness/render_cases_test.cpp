@@ -1,7 +1,7 @@
 // Hard render cases: total internal reflection traps of 10,000+ bounces, extreme IORs under a
 // white furnace, scale invariance (1e-4 .. 1e4), degenerate and misplaced lights and cameras,
 // empty scenes, tiny photon maps. Each case renders finite or is refused with a clear message.
-#include "engine/analysis/image_metrics.h"
+#include "experiments/image_metrics.h"
 #include "tests/robustness/robustness_util.h"
 
 #include <gtest/gtest.h>

@@ -5,7 +5,7 @@
 #include "tests/jobs/fake_backend.h"
 #include "tests/server/test_util.h"
 
-#include "engine/analysis/contact_sheet.h"
+#include "experiments/contact_sheet.h"
 
 #include <cstdio>
 #include <OpenImageIO/imagebuf.h>

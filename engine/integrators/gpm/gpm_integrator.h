@@ -4,7 +4,7 @@
 
 #include "engine/grouping/group_tree.h"
 #include "engine/grouping/merge.h"
-#include "engine/integrators/photon_map/pm_integrator.h"
+#include "engine/integrators/pm/pm_integrator.h"
 
 #include <memory>
 #include <string>

@@ -1,0 +1,37 @@
+// The memory estimate from the engine's own record sizes.
+#include "engine/memory_estimate.h"
+
+#include "core/math.h"
+#include "engine/photon_map/photon.h"
+
+namespace gpm {
+namespace {
+
+// Per triangle: positions, indices, facet ids and Embree's BVH nodes (measured on the brilliant
+// and the bunny, rounded up).
+constexpr uint64_t kBytesPerTriangle = 160;
+// Per caustic photon in gpm: its history (light and facet words with their offset), its group and
+// cluster ids and its share of the group boundaries and grid (rounded up from the brilliant).
+constexpr uint64_t kGroupingBytesPerCausticPhoton = 96;
+constexpr uint64_t kProcessBytes = 64ull << 20;
+
+} // namespace
+
+uint64_t estimateMemoryBytes(const SceneDesc& s) {
+    const uint64_t pixels = uint64_t(s.render.width) * s.render.height;
+    const uint64_t layers = 1 + s.render.aovs.size();
+    uint64_t bytes = pixels * layers * sizeof(Vec3f) * 3; // accumulate, output, EXR copy
+    uint64_t triangles = 0;
+    for (auto& o : s.objects)
+        if (o.mesh) triangles += o.mesh->triangleCount();
+    bytes += triangles * kBytesPerTriangle;
+    if (s.render.integrator != IntegratorKind::Pt) {
+        const uint64_t photons = s.render.photons.caustic + s.render.photons.global;
+        bytes += photons * sizeof(Photon) * 2; // traced, then reordered into the kd-tree
+        if (s.render.integrator == IntegratorKind::Gpm)
+            bytes += s.render.photons.caustic * kGroupingBytesPerCausticPhoton;
+    }
+    return bytes + kProcessBytes;
+}
+
+} // namespace gpm

@@ -1,6 +1,0 @@
-// The version string baked in at build time.
-#include "engine/render.h"
-
-namespace gpm {
-const char* gpmVersion() { return GPM_VERSION; }
-} // namespace gpm

@@ -1,0 +1,8 @@
+# Experiments and reports on top of the engine and the scene files: batch runs and resume checks,
+# image metrics, plots, tables, contact sheets, caustic masks.
+file(GLOB EXPERIMENTS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(experiments STATIC ${EXPERIMENTS_SOURCES})
+target_include_directories(experiments PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(experiments
+  PUBLIC engine sceneformat nlohmann_json::nlohmann_json
+  PRIVATE PkgConfig::OIIO spdlog::spdlog TBB::tbb)

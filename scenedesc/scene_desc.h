@@ -1,0 +1,202 @@
+// The plain scene description: what a scene file says, fully defaulted and validated, with gem and
+// primitive meshes already generated. The engine builds from this and never sees YAML.
+#pragma once
+
+#include "core/math.h"
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace gpm {
+
+enum class IntegratorKind { Gpm, Pm, Pt };
+enum class SpectralMode { Auto, On, Off };
+enum class KernelKind { Silverman, Cone, Epanechnikov, Box };
+
+const char* toString(IntegratorKind k);
+// The kind toString names ("gpm", "pm", "pt"); false for any other name.
+bool integratorFromString(const std::string& name, IntegratorKind& k);
+const char* toString(SpectralMode m);
+const char* toString(KernelKind k);
+
+struct PhotonSettings {
+    uint64_t caustic = 200000;  // photons stored in the caustic map
+    uint64_t global = 100000;   // photons stored in the global map; 0 disables it
+    uint32_t nearest = 50;      // N nearest photons per estimate
+    float maxRadius = 0.0f;     // 0 = no cap
+    KernelKind kernel = KernelKind::Silverman;
+    uint32_t finalGather = 0;   // gather rays per query; 0 = read the global map directly
+    // The samples of one pixel share a photon estimate made within this share of its radius, on
+    // the same facet and side (and, for grouped maps, the same struck groups); 0 = every sample
+    // makes its own (docs/photon-mapping.md, "pixel reuse").
+    float pixelReuse = 0.1f;
+    bool operator==(const PhotonSettings&) const = default;
+};
+
+struct GroupingSettings {
+    uint32_t minPhotons = 3;
+    float validFraction = 0.9f;
+    float simplifyStep = 0.05f;
+    float boundaryM = 1.25f;
+    bool groupCaustic = true;  // grouping.maps contains "caustic"
+    bool groupGlobal = false;  // grouping.maps contains "global"
+    bool operator==(const GroupingSettings&) const = default;
+};
+
+enum class Aov { Direct, Caustic, Indirect, Specular, Groups, Albedo, Normal };
+const char* toString(Aov a);
+
+struct RenderSettings {
+    IntegratorKind integrator = IntegratorKind::Gpm;
+    uint32_t width = 512, height = 512;
+    uint32_t spp = 16;
+    uint32_t maxDepth = 10;
+    uint64_t seed = 1;
+    uint32_t threads = 0;  // 0 = all cores
+    SpectralMode spectral = SpectralMode::Auto;
+    PhotonSettings photons;
+    GroupingSettings grouping;
+    std::vector<Aov> aovs;
+    bool operator==(const RenderSettings&) const = default;
+};
+
+struct CameraDesc {
+    Vec3f from{0, 1, 3}, to{0, 0, 0}, up{0, 1, 0};
+    float fov = 40.0f;          // vertical, degrees
+    float aperture = 0.0f;      // lens radius; 0 = pinhole
+    float focusDistance = 0.0f; // 0 = |to - from|
+    bool operator==(const CameraDesc&) const = default;
+};
+
+// Index of refraction as a function of wavelength.
+struct IorDesc {
+    enum class Kind { Constant, Cauchy, Sellmeier };
+    Kind kind = Kind::Constant;
+    std::string preset;              // preset name if one was used ("" otherwise), for printing
+    double constant = 1.5;           // Kind::Constant
+    std::vector<double> cauchy;      // A, B[, C...]: n = A + B/λ² + C/λ⁴, λ in µm
+    std::vector<double> sellmeierB;  // n² = 1 + Σ Bᵢλ²/(λ² − Cᵢ), λ in µm, Cᵢ in µm²
+    std::vector<double> sellmeierC;
+    bool dispersive() const { return kind != Kind::Constant; }
+    double eval(double lambdaNm) const;  // defined in sceneformat/ior.cpp
+    bool operator==(const IorDesc&) const = default;
+};
+
+enum class MaterialType { Matte, Mirror, Dielectric };
+const char* toString(MaterialType t);
+
+struct MaterialDesc {
+    std::string name;
+    MaterialType type = MaterialType::Matte;
+    Vec3f color{0.5f, 0.5f, 0.5f};  // matte albedo / mirror reflectance / dielectric tint (1)
+    IorDesc ior;                    // dielectric only
+    Vec3f absorption{0, 0, 0};      // Beer-Lambert coefficient per scene unit, dielectric only
+    bool operator==(const MaterialDesc&) const = default;
+};
+
+enum class LightType { Area, Point, Spot, Environment };
+const char* toString(LightType t);
+
+struct LightDesc {
+    LightType type = LightType::Point;
+    Vec3f color{1, 1, 1};          // per-channel scale (or radiance for environment)
+    std::optional<float> temperature; // black body in kelvin, replaces color when set
+    float power = 1.0f;            // emitted flux in watts (not environment)
+    Vec3f center{0, 0, 0};         // area
+    Vec3f size{1, 1, 0};           // area: x = width, y = height (z unused)
+    Vec3f normal{0, -1, 0};        // area: emitting side
+    Vec3f position{0, 0, 0};       // point, spot
+    Vec3f direction{0, -1, 0};     // spot
+    float angle = 30.0f;           // spot half-angle, degrees
+    bool operator==(const LightDesc&) const = default;
+};
+
+// A triangle mesh in world space, ready for the engine.
+struct MeshData {
+    std::vector<Vec3f> positions;
+    std::vector<std::array<uint32_t, 3>> triangles;
+    // Flat facet id per triangle: all triangles of one planar polygon share it (gem facets, quads).
+    // Ids are local to the mesh, 0..facetCount-1.
+    std::vector<uint32_t> facetIds;
+    uint32_t facetCount = 0;
+    // Optional per-facet kind label (gems: "table", "star", "bezel", ...), indexed by facet id.
+    std::vector<std::string> facetKinds;
+    size_t triangleCount() const { return triangles.size(); }
+};
+
+enum class ObjectType { Gem, Mesh, Quad, Sphere, Box };
+const char* toString(ObjectType t);
+
+enum class GemCut { Brilliant, Emerald, Pear };
+const char* toString(GemCut c);
+
+// Gem proportions, as fractions of the girdle diameter (width for fancy cuts) and degrees.
+struct GemProportions {
+    float table = 0.56f;         // table width / diameter
+    float crownAngle = 34.5f;    // degrees
+    float pavilionAngle = 40.75f;
+    float girdle = 0.02f;        // girdle thickness / diameter
+    float star = 0.55f;          // star facet length, share of the crown from table to girdle
+    float lowerHalf = 0.8f;      // lower half length, share of the pavilion depth
+    float culet = 0.0f;          // culet width / diameter; 0 = pointed
+    float corner = 0.15f;        // emerald: cut-corner leg / width (scene key `corner`)
+    bool operator==(const GemProportions&) const = default;
+};
+
+struct GemDesc {
+    GemCut cut = GemCut::Brilliant;
+    float diameter = 1.0f;       // girdle width
+    float ratio = 1.0f;          // length / width (emerald, pear)
+    GemProportions proportions;
+    uint32_t girdleFacets = 0;   // 0 = cut default (brilliant, pear: 16 flat segments; emerald: 8)
+    bool operator==(const GemDesc&) const = default;
+};
+
+struct ObjectDesc {
+    std::string id;              // optional, for catalogs
+    ObjectType type = ObjectType::Quad;
+    std::string material;        // name in SceneDesc::materials
+    uint32_t materialIndex = 0;  // index into SceneDesc::materials
+    std::vector<std::string> transformText; // transform as written, for printing back
+    Mat4 transform;              // already applied to `mesh`
+    // Source parameters, kept for printing back and for stats.
+    GemDesc gem;                 // Gem
+    std::string file;            // Mesh: path as written; resolvedFile: absolute
+    std::string resolvedFile;
+    std::array<Vec3f, 4> quad{}; // Quad
+    Vec3f center{0, 0, 0};       // Sphere
+    float radius = 1.0f;
+    uint32_t subdivisions = 5;
+    Vec3f boxMin{0, 0, 0}, boxMax{1, 1, 1}; // Box
+    // World-space triangles (shared so catalog items can reuse generated meshes).
+    std::shared_ptr<const MeshData> mesh;
+};
+
+struct SceneDesc {
+    std::string name = "scene";
+    std::string sourceFile;      // path of the scene file ("" for in-memory)
+    RenderSettings render;
+    CameraDesc camera;
+    std::vector<MaterialDesc> materials;
+    std::vector<LightDesc> lights;
+    std::vector<ObjectDesc> objects;
+    // Keys present in the file that the chosen integrator does not use ("photons.caustic", ...).
+    std::vector<std::string> ignoredForIntegrator;
+
+    int findMaterial(const std::string& n) const {
+        for (size_t i = 0; i < materials.size(); ++i)
+            if (materials[i].name == n) return int(i);
+        return -1;
+    }
+    bool hasDispersiveMaterial() const {
+        for (auto& m : materials)
+            if (m.type == MaterialType::Dielectric && m.ior.dispersive()) return true;
+        return false;
+    }
+};
+
+} // namespace gpm
