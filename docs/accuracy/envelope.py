@@ -7,7 +7,7 @@ The runs differ only in wall time (fixed seeds give the same images). Per run an
 (time, error) points are sorted by time and each error replaced by the best reached so far (the
 lower envelope), because on a loaded machine a larger budget is sometimes timed faster than a smaller
 one and `gpm study`'s curves assume times rising with budget. Times to reach an error and crossovers
-are then found as in engine/analysis/curves.h (log-log interpolation between points), at the
+are then found as in experiments/curves.h (log-log interpolation between points), at the
 targets `gpm study` uses (90/50/10% quantiles of all measured errors of the first run).
 """
 import csv
