@@ -46,12 +46,14 @@ for r in "${renders[@]}"; do
   for side in base new; do
     bin=$BASE_BIN
     [ $side = new ] && bin=$NEW_BIN
+    # scenes/dissertation/ shares scenes/data/ with the examples (as `gpm reproduce` allows).
     # shellcheck disable=SC2086
-    "$bin" render "$scene" -o "$OUT/$side/$name" --threads 2 $extra >"$OUT/$side/$name.log" 2>&1
+    "$bin" render "$scene" -o "$OUT/$side/$name" --threads 2 --allow-paths scenes $extra \
+      >"$OUT/$side/$name.log" 2>&1 || echo "render failed: $bin $scene ($OUT/$side/$name.log)"
   done
   stem=$(basename "$scene" .yaml)
-  b=$(ls "$OUT/base/$name"/*.exr) n=$(ls "$OUT/new/$name"/*.exr)
-  if oiiotool --fail 0 --failpercent 0 --warn 0 "$b" "$n" --diff >"$OUT/$name.diff" 2>&1 &&
+  b=$OUT/base/$name/$stem.exr n=$OUT/new/$name/$stem.exr
+  if [ -f "$b" ] && [ -f "$n" ] && oiiotool --fail 0 --failpercent 0 --warn 0 "$b" "$n" --diff >"$OUT/$name.diff" 2>&1 &&
      cmp -s "$OUT/base/$name/$stem.png" "$OUT/new/$name/$stem.png"; then
     echo "same      $name"
   else
