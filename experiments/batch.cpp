@@ -1,9 +1,9 @@
 // Batch rendering with resume: skip, or render + write + hash.
 #include "experiments/batch.h"
 
-#include "experiments/run_check.h"
 #include "engine/output/output.h"
 #include "engine/render.h"
+#include "experiments/run_check.h"
 
 #include <algorithm>
 #include <cctype>

@@ -10,7 +10,6 @@
 
 namespace gpm {
 
-
 // A per-pixel selection (true = inside), same size as the image it goes with.
 struct Mask {
     int width = 0, height = 0;

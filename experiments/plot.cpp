@@ -1,8 +1,8 @@
 // Line plots as SVG text and as PNG (lines drawn here, written and labelled with OpenImageIO).
 #include "experiments/plot.h"
 
-#include "experiments/contact_sheet.h"
 #include "engine/output/output.h"
+#include "experiments/contact_sheet.h"
 
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>

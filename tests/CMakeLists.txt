@@ -1,7 +1,7 @@
 # One GoogleTest binary per area (tests/<area>/*_test.cpp), each test registered with CTest.
 include(GoogleTest)
 set(GPM_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
-foreach(area sceneformat engine photon grouping analysis jobs server robustness)
+foreach(area sceneformat engine photon grouping experiments jobs server robustness)
   file(GLOB AREA_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
   if(AREA_SOURCES)
     add_executable(${area}_tests ${AREA_SOURCES})

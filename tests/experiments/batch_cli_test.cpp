@@ -1,4 +1,5 @@
-// `gpm catalog` resumability and `gpm study` tables, run through the real binary on tiny scenes.
+// `gpm catalog` resumability and the study and reproduce commands, run through the real binary
+// on tiny scenes.
 #include "experiments/run_check.h"
 
 #include <gtest/gtest.h>
@@ -108,35 +109,27 @@ TEST(CatalogCommand, InvalidItemsAreAllReportedAndNothingRenders) {
     fs::remove_all(d);
 }
 
-TEST(StudyCommand, TableHasARowPerMethodAndBudgetAndErrorFallsForPt) {
+// The study itself is tested in-process (experiments_run_test.cpp); here the command's wiring:
+// options reach the study, the page goes to stdout, bad input exits 2.
+TEST(StudyCommand, ParsesOptionsAndWritesThePage) {
     fs::path d = tempDir("study");
     writeTinyScene(d);
     fs::path out = d / "out";
     ASSERT_EQ(run("study " + (d / "base.yaml").string() +
-                      " --methods pt,pm --budgets 1,16 --photons 2000 --reference-spp 256 -o " +
-                      out.string(),
+                      " --methods pt --budgets 1,2 --reference-spp 4 -o " + out.string(),
                   d / "s.log"),
               0)
         << slurp(d / "s.log");
-    std::string csv = slurp(out / "study.csv");
-    ASSERT_EQ(count(csv, "\n"), 5u) << csv;
-    EXPECT_EQ(csv.rfind("method,budget,spp,caustic photons,time s,RMSE", 0), 0u) << csv;
-    // pt's RMSE against the 256-spp reference: 2 spp vs 32 spp, error must drop (∝ 1/sqrt(spp)).
-    std::istringstream in(csv);
-    std::string line;
-    std::getline(in, line);
-    std::vector<double> ptRmse;
-    while (std::getline(in, line)) {
-        std::vector<std::string> cells;
-        std::stringstream ss(line);
-        for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-        ASSERT_GE(cells.size(), 6u);
-        if (cells[0] == "pt") ptRmse.push_back(std::stod(cells[5]));
-    }
-    ASSERT_EQ(ptRmse.size(), 2u);
-    EXPECT_LT(ptRmse[1], 0.6 * ptRmse[0]);
-    EXPECT_TRUE(fs::exists(out / "study_rmse.png"));
-    EXPECT_NE(slurp(out / "study_rmse.svg").find("data-name=\"pm\""), std::string::npos);
+    std::string log = slurp(d / "s.log");
+    EXPECT_NE(log.find("# Study: tiny"), std::string::npos) << log;
+    EXPECT_NE(log.find("reference: pt 4 spp"), std::string::npos) << log;
+    EXPECT_EQ(count(slurp(out / "study.csv"), "\n"), 3u);
+    EXPECT_TRUE(fs::exists(out / "study.json"));
+    EXPECT_EQ(run("study " + (d / "base.yaml").string() + " --methods pt,xx -o " + out.string(),
+                  d / "bad.log"),
+              2);
+    EXPECT_NE(slurp(d / "bad.log").find("gpm: --methods: unknown method \"xx\""), std::string::npos)
+        << slurp(d / "bad.log");
     fs::remove_all(d);
 }
 
@@ -161,7 +154,8 @@ TEST(ReproduceCommand, LeakExperimentWritesTableAndMeasuredFinding) {
     ASSERT_NE(f, std::string::npos) << md;
     std::string finding = md.substr(f, md.find('\n', f) - f);
     EXPECT_NE(finding.find("GPM's 0"), std::string::npos) << finding;
-    EXPECT_NE(finding.find("agrees"), std::string::npos) << finding;
+    EXPECT_NE(finding.find(": holds."), std::string::npos) << finding;
     EXPECT_TRUE(fs::exists(out / "results"));
+    EXPECT_TRUE(fs::exists(out / "results.json"));
     fs::remove_all(d);
 }

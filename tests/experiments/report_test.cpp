@@ -1,12 +1,12 @@
 // Report helpers: plot writers (SVG text, PNG pixels), tables, output completeness, UV sphere.
+#include "engine/output/output.h"
+#include "engine/render.h"
 #include "experiments/curves.h"
 #include "experiments/image_metrics.h"
 #include "experiments/plot.h"
 #include "experiments/run_check.h"
 #include "experiments/table.h"
 #include "experiments/uv_sphere.h"
-#include "engine/output/output.h"
-#include "engine/render.h"
 #include "sceneformat/parser.h"
 
 #include <OpenImageIO/imagebuf.h>
