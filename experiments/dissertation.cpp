@@ -180,8 +180,8 @@ Experiment sphere() {
                "GPM's caustic edge is sharper than PM's.",
                "Caustic edge width PM {edge_radial.sphere_pm}, " + reduced("sphere_gpm_30") +
                    " {edge_radial.sphere_gpm_30}, " + reduced("sphere_gpm") +
-                   " {edge_radial.sphere_gpm}; judged on {near30}, the render nearest the "
-                   "dissertation's 30% stop.",
+                   " {edge_radial.sphere_gpm}; judged on {near30} ({edge_radial.@near30}), the "
+                   "render nearest the dissertation's 30% stop.",
                radial,
                "A comparison counts only when it comes out the same in all six measurements."),
         expect("5.3 vs 5.4: sharper edge than PM (edge-normal width)",

@@ -37,8 +37,7 @@ ExpectedFinding edgeFinding(std::string title, std::string prefix, const std::st
         {narrower("GPM's floor edge narrower than PM's", "edge_normal.floor." + gpm,
                   "edge_normal.floor." + pm),
          narrower("on the 3x3 mean", "edge_normal_box.floor." + gpm,
-                  "edge_normal_box.floor." + pm)},
-        "When the raw and 3x3-mean widths compare differently the edge is not decided.");
+                  "edge_normal_box.floor." + pm)});
 }
 
 Experiment brilliant() {

@@ -1,6 +1,7 @@
 // `gpm catalog` resumability and the study and reproduce commands, run through the real binary
 // on tiny scenes.
 #include "experiments/run_check.h"
+#include "tests/experiments/tiny_scene.h"
 
 #include <gtest/gtest.h>
 
@@ -44,15 +45,7 @@ size_t count(const std::string& s, const std::string& what) {
 
 void writeTinyScene(const fs::path& d) {
     std::ofstream(d / "base.yaml")
-        << "version: 1\nname: tiny\nrender: {integrator: pt, width: 16, height: 16, spp: 2}\n"
-           "camera: {from: [0, 1, 3], to: [0, 0.3, 0], fov: 40}\n"
-           "materials: {floor: {type: matte, color: 0.8}, glass: {type: dielectric, ior: 1.5}}\n"
-           "lights: [{type: point, position: [0.5, 2, 0.5], power: 20}]\n"
-           "objects:\n"
-           "  - {id: floor, type: quad, material: floor, vertices: [[-2, 0, -2], [-2, 0, 2], "
-           "[2, 0, 2], [2, 0, -2]]}\n"
-           "  - {id: ball, type: sphere, material: glass, center: [0, 0.3, 0], radius: 0.3, "
-           "subdivisions: 2}\n";
+        << gpm::test::tinyScene("{integrator: pt, width: 16, height: 16, spp: 2}");
 }
 
 } // namespace

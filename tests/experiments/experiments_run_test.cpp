@@ -4,6 +4,7 @@
 #include "experiments/dissertation.h"
 #include "experiments/reproduce.h"
 #include "experiments/study.h"
+#include "tests/experiments/tiny_scene.h"
 #include "tests/temp_dir.h"
 
 #include <gtest/gtest.h>
@@ -25,18 +26,9 @@ std::string slurp(const fs::path& p) {
     return s.str();
 }
 
-const char* kTinyScene =
-    "version: 1\nname: tiny\n"
-    "render: {integrator: pt, width: 24, height: 24, spp: 2, threads: 2,"
-    " photons: {caustic: 3000, global: 1000}}\n"
-    "camera: {from: [0, 1, 3], to: [0, 0.3, 0], fov: 40}\n"
-    "materials: {floor: {type: matte, color: 0.8}, glass: {type: dielectric, ior: 1.5}}\n"
-    "lights: [{type: point, position: [0.5, 2, 0.5], power: 20}]\n"
-    "objects:\n"
-    "  - {id: floor, type: quad, material: floor, vertices: [[-2, 0, -2], [-2, 0, 2], "
-    "[2, 0, 2], [2, 0, -2]]}\n"
-    "  - {id: ball, type: sphere, material: glass, center: [0, 0.3, 0], radius: 0.3, "
-    "subdivisions: 2}\n";
+const std::string kTinyScene = test::tinyScene(
+    "{integrator: pt, width: 24, height: 24, spp: 2, threads: 2, photons: {caustic: 3000, "
+    "global: 1000}}");
 
 const ReportSection* section(const Report& r, const std::string& title) {
     for (auto& s : r.sections)
