@@ -76,15 +76,16 @@ void radialEdge(const std::string& run, const Image& im, const Mask& region, Mea
     if (raw) m.set(k + ".raw", raw->value, raw->stdError);
     if (box) m.set(k + ".box", box->value, box->stdError);
     double lo = INFINITY, hi = -INFINITY;
-    int missing = 0, i = 0;
-    for (Vec2f d : {Vec2f{2, 0}, Vec2f{-2, 0}, Vec2f{0, 2}, Vec2f{0, -2}}) {
-        auto w = medianEdgeWidth(c, *ctr + d, radius);
-        if (w) {
-            m.set(k + ".moved" + std::to_string(++i), w->value, w->stdError);
-            lo = std::min(lo, w->value), hi = std::max(hi, w->value);
-        } else {
-            ++missing, ++i;
+    int missing = 0;
+    const Vec2f moves[] = {{2, 0}, {-2, 0}, {0, 2}, {0, -2}};
+    for (int i = 0; i < 4; ++i) {
+        auto w = medianEdgeWidth(c, *ctr + moves[i], radius);
+        if (!w) {
+            ++missing;
+            continue;
         }
+        m.set(k + ".moved" + std::to_string(i + 1), w->value, w->stdError);
+        lo = std::min(lo, w->value), hi = std::max(hi, w->value);
     }
     std::string moved =
         lo <= hi ? fmtNumber(lo, 3) + "-" + fmtNumber(hi, 3) + " px" : std::string("-");
@@ -270,8 +271,8 @@ void cornerRatio(const MeasureSpec& s, const RunOutputs& runs, Measurements& m) 
         const int slices = 8;
         double sum = 0, sum2 = 0;
         for (int k = 0; k < slices; ++k) {
-            double v = ratioOf(int(l.x + (rt.x - l.x) * k / slices),
-                               int(l.x + (rt.x - l.x) * (k + 1) / slices));
+            double v = ratioOf(int(l.x + (rt.x - l.x) * float(k) / float(slices)),
+                               int(l.x + (rt.x - l.x) * float(k + 1) / float(slices)));
             sum += v, sum2 += v * v;
         }
         double var = std::max(0.0, (sum2 - sum * sum / slices) / (slices - 1));

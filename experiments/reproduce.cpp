@@ -163,10 +163,10 @@ struct PageWriter {
                 table.rows.push_back(row);
             }
             out.push_back(table);
-        } else if (auto* fs = std::get_if<FigureSpec>(&spec)) {
+        } else if (auto* fig = std::get_if<FigureSpec>(&spec)) {
             ReportFigureGrid grid;
-            for (auto& h : fs->headers) grid.headers.push_back(expandTemplate(h, m));
-            for (auto& row : fs->rows) {
+            for (auto& h : fig->headers) grid.headers.push_back(expandTemplate(h, m));
+            for (auto& row : fig->rows) {
                 grid.rows.emplace_back();
                 for (auto& id : row) grid.rows.back().push_back(figure(id));
             }

@@ -153,7 +153,7 @@ StudyResult runStudy(const StudyOptions& a) {
     const uint64_t photonUnit =
         a.photons ? a.photons : std::max<uint64_t>(1000, base.render.photons.caustic / 8);
     const double globalRatio = base.render.photons.caustic ? double(base.render.photons.global) /
-                                                                 base.render.photons.caustic
+                                                                 double(base.render.photons.caustic)
                                                            : 0;
     uint32_t maxBudget = 0;
     for (uint32_t b : a.budgets) maxBudget = std::max(maxBudget, b);
