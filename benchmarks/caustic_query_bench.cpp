@@ -145,11 +145,14 @@ void BM_BrilliantCausticEstimate(benchmark::State& state) {
     const EstimateSettings es = estimateSettings(m);
     const GroupQueryCounters before = m.gm.counters();
     double sum = 0;
-    GPM_MEASURE_BEGIN();
-    for (auto _ : state) // one iteration: every pixel's query, in image order
-        for (const Query& q : m.queries)
-            sum += estimateRadianceDiffuse(lookup, q.p, q.n, Vec3f(0.8f), es).radiance.x;
-    GPM_MEASURE_END();
+    {
+        std::unique_ptr<QueryContext> ctx = lookup.makeContext(); // counts into the map at its end
+        GPM_MEASURE_BEGIN();
+        for (auto _ : state) // one iteration: every pixel's query, in image order
+            for (const Query& q : m.queries)
+                sum += estimateRadianceDiffuse(lookup, *ctx, q.p, q.n, Vec3f(0.8f), es).radiance.x;
+        GPM_MEASURE_END();
+    }
     benchmark::DoNotOptimize(sum);
     state.counters["queries"] = double(m.queries.size());
     state.counters["groups"] = double(m.gm.groups().size());
@@ -174,13 +177,16 @@ void BM_BrilliantRegion(benchmark::State& state) {
     std::vector<PhotonLookup::RegionEntry> region;
     const GroupQueryCounters before = m.gm.counters();
     size_t total = 0;
-    GPM_MEASURE_BEGIN();
-    for (auto _ : state)
-        for (const Query& q : m.queries) {
-            m.gm.region(q.p, q.n, region);
-            total += region.size();
-        }
-    GPM_MEASURE_END();
+    {
+        GroupQueryContext ctx(m.gm); // counts into the map at its end
+        GPM_MEASURE_BEGIN();
+        for (auto _ : state)
+            for (const Query& q : m.queries) {
+                m.gm.region(ctx, q.p, q.n, region);
+                total += region.size();
+            }
+        GPM_MEASURE_END();
+    }
     benchmark::DoNotOptimize(total);
     const GroupQueryCounters after = m.gm.counters();
     const double nq = double(std::max<uint64_t>(1, after.queries - before.queries));
@@ -199,19 +205,21 @@ void BM_BrilliantPixelReuse(benchmark::State& state) {
     const EstimateSettings es = estimateSettings(m);
     const float reuse = m.desc.render.photons.pixelReuse;
     PixelEstimateCache cache;
+    std::unique_ptr<QueryContext> ctx = lookup.makeContext();
     uint64_t reused = 0, made = 0;
     double sum = 0;
     GPM_MEASURE_BEGIN();
     for (auto _ : state)
         for (const Sample& q : m.samples) {
-            if (q.rowStart) resetSearchHints();
+            if (q.rowStart) ctx->resetSearchHint();
             if (q.pixelStart) cache.reset();
             if (!q.hit) continue;
             sum += cache
-                       .get(lookup, reuse, q.p, q.n, q.facet, reused,
+                       .get(lookup, *ctx, reuse, q.p, q.n, q.facet, reused,
                             [&] {
                                 ++made;
-                                return estimateRadianceDiffuse(lookup, q.p, q.n, Vec3f(0.8f), es);
+                                return estimateRadianceDiffuse(lookup, *ctx, q.p, q.n, Vec3f(0.8f),
+                                                               es);
                             })
                        .radiance.x;
         }

@@ -1,6 +1,6 @@
 // Grouping benchmarks: clustering 1M photon histories (target: well under 0.2 s).
 #include "engine/grouping/cluster.h"
-#include "engine/grouping/group_tree.h"
+#include "engine/grouping/grouped_map.h"
 #include "engine/grouping/merge.h"
 #include "tests/grouping/test_meshes.h"
 
@@ -93,7 +93,7 @@ struct FloorBeams {
     }
 };
 
-// Double-layer tree queries (N = 50) over 2,000 beams of 50 photons on a floor.
+// Grouped-map gathers (the grid, N = 50) over 2,000 beams of 50 photons on a floor.
 static void BM_GroupQuery(benchmark::State& state) {
     std::mt19937_64 rng(1);
     std::uniform_real_distribution<float> u(0, 1);
@@ -108,9 +108,12 @@ static void BM_GroupQuery(benchmark::State& state) {
     map.build(photons, normals, c, 1.0f, GroupMapSettings{});
     std::vector<GatheredPhoton> out;
     size_t found = 0;
-    for (auto _ : state) {
-        Vec3f q(10 * u(rng), 0, 10 * u(rng));
-        found += map.gather(q, {0, 1, 0}, 50, INFINITY, out);
+    {
+        GroupQueryContext ctx(map); // adds its counts to the map when it ends
+        for (auto _ : state) {
+            Vec3f q(10 * u(rng), 0, 10 * u(rng));
+            found += map.gather(ctx, q, {0, 1, 0}, 50, INFINITY, out);
+        }
     }
     const GroupQueryCounters k = map.counters();
     double nq = double(k.queries);
@@ -149,18 +152,22 @@ static void BM_EstimateGroupedVsPlain(benchmark::State& state) {
     std::vector<uint32_t> struck;
     std::vector<GatheredPhoton> out;
     double sum = 0;
-    for (auto _ : state) {
-        Vec3f q(10 * u(rng), 0, 10 * u(rng)), n(0, 1, 0);
-        if (mode == 0) {
-            sum += estimateRadianceDiffuse(plain, q, n, Vec3f(1), es).radiance.x;
-        } else if (mode == 3) {
-            map.struckGroupsTree(q, n, struck);
-            map.gatherFromGroupTrees(struck, q, 50, INFINITY, out);
-            sum += estimateFromPhotons(out, 50, INFINITY, 1.0f, n, es.kernel, [](const Vec3f&) {
-                       return Vec3f(1);
-                   }).radiance.x;
-        } else {
-            sum += estimateRadianceDiffuse(map, q, n, Vec3f(1), es).radiance.x;
+    {
+        QueryContext plainCtx(plain);
+        GroupQueryContext ctx(map); // adds its counts to the map when it ends
+        for (auto _ : state) {
+            Vec3f q(10 * u(rng), 0, 10 * u(rng)), n(0, 1, 0);
+            if (mode == 0) {
+                sum += estimateRadianceDiffuse(plain, plainCtx, q, n, Vec3f(1), es).radiance.x;
+            } else if (mode == 3) {
+                map.struckGroupsTree(q, n, struck, &ctx.counters);
+                map.gatherFromGroupTrees(ctx, struck, q, 50, INFINITY, out);
+                sum += estimateFromPhotons(out, 50, INFINITY, 1.0f, n, es.kernel, [](const Vec3f&) {
+                           return Vec3f(1);
+                       }).radiance.x;
+            } else {
+                sum += estimateRadianceDiffuse(map, ctx, q, n, Vec3f(1), es).radiance.x;
+            }
         }
     }
     benchmark::DoNotOptimize(sum);

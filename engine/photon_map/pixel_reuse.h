@@ -22,10 +22,12 @@ public:
     // group that brings more than ~5 % of the local flux density never shares.
     static constexpr float kRegionSimilarity = 0.95f;
     void reset() { m_used = 0; }
-    // The estimate at (p, n) on `facet` through `lookup`: a cached one or a new one.
+    // The estimate at (p, n) on `facet` through `lookup` (with this thread's context for it, the
+    // one make() estimates with): a cached one or a new one.
     template <typename Make>
-    const RadianceEstimate& get(const PhotonLookup& lookup, float reuse, const Vec3f& p,
-                                const Vec3f& n, uint32_t facet, uint64_t& reused, Make&& make) {
+    const RadianceEstimate& get(const PhotonLookup& lookup, QueryContext& ctx, float reuse,
+                                const Vec3f& p, const Vec3f& n, uint32_t facet, uint64_t& reused,
+                                Make&& make) {
         if (!(reuse > 0)) {
             m_scratch = make();
             return m_scratch;
@@ -33,7 +35,7 @@ public:
         // A grouped map's struck groups at p: a slot with the very same list shares at once
         // (similarity 1); the weighted lists are built only for a slot whose list differs.
         std::span<const uint32_t> ids;
-        const bool grouped = lookup.regionIds(p, n, ids);
+        const bool grouped = lookup.regionIds(ctx, p, n, ids);
         bool haveRegion = false;
         for (int i = 0; i < m_used; ++i) {
             const Slot& sl = m_slots[i];
@@ -43,7 +45,7 @@ public:
                 ++reused;
                 return sl.estimate;
             }
-            if (!haveRegion) lookup.region(p, n, m_region), haveRegion = true;
+            if (!haveRegion) lookup.region(ctx, p, n, m_region), haveRegion = true;
             if (regionSimilarity(sl.region, m_region) >= kRegionSimilarity) {
                 ++reused;
                 return sl.estimate;
@@ -58,10 +60,10 @@ public:
         sl.facet = facet, sl.p = p, sl.n = n, sl.reach2 = reuse * reuse * e.radius2;
         sl.estimate = e;
         if (grouped) {
-            // After make(), at the same point: the map's last query, no new search.
-            lookup.regionIds(p, n, ids);
+            // After make(), at the same point: the context's last query, no new search.
+            lookup.regionIds(ctx, p, n, ids);
             sl.ids.assign(ids.begin(), ids.end());
-            if (!haveRegion) lookup.region(p, n, m_region);
+            if (!haveRegion) lookup.region(ctx, p, n, m_region);
             sl.region.assign(m_region.begin(), m_region.end());
         }
         return sl.estimate;

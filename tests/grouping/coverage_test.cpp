@@ -1,6 +1,6 @@
 // Coverage normalisation (docs/gpm.md, decision 8): a uniformly lit group bounded by a straight
 // edge gives the right irradiance up to the edge; the literal eq. 4.1 is about half dark there.
-#include "engine/grouping/group_tree.h"
+#include "engine/grouping/grouped_map.h"
 
 #include <gtest/gtest.h>
 
@@ -53,11 +53,12 @@ double meanIrradiance(const GroupedPhotonMap& map, float off, uint32_t nearest, 
     es.nearest = nearest;
     double sum = 0, r = 0;
     int n = 0;
+    GroupQueryContext ctx(map);
     for (int edge = 0; edge < 4; ++edge)
         for (float t = 0.1f; t <= 0.9f; t += 0.0015f, ++n) {
             float a = edge & 1 ? 1 - off : off;
             Vec3f q = edge < 2 ? Vec3f(a, 0, t) : Vec3f(t, 0, a);
-            RadianceEstimate e = estimateRadianceDiffuse(map, q, {0, 1, 0}, Vec3f(kPi), es);
+            RadianceEstimate e = estimateRadianceDiffuse(map, ctx, q, {0, 1, 0}, Vec3f(kPi), es);
             sum += e.radiance.x;
             r += std::sqrt(e.radius2);
         }
@@ -128,8 +129,10 @@ RadianceEstimate expectPassesAgree(const GroupedPhotonMap& map, const Vec3f& q, 
     EstimateSettings es;
     es.nearest = 50;
     const Vec3f albedo(0.7f, 0.5f, 0.3f), f = albedo * kInvPi;
-    const RadianceEstimate one = estimateRadianceDiffuse(map, q, n, albedo, es);
-    const RadianceEstimate two = estimateRadiance(map, q, n, es, [&](const Vec3f&) { return f; });
+    GroupQueryContext ctx(map);
+    const RadianceEstimate one = estimateRadianceDiffuse(map, ctx, q, n, albedo, es);
+    const RadianceEstimate two =
+        estimateRadiance(map, ctx, q, n, es, [&](const Vec3f&) { return f; });
     EXPECT_EQ(one.found, two.found) << i;
     EXPECT_EQ(one.used, two.used) << i;
     EXPECT_EQ(one.radius2, two.radius2) << i;

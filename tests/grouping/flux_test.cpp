@@ -1,7 +1,7 @@
 // Flux conservation of the grouped caustic map (issue 5): the caustic irradiance integrated over
 // the glass-sphere scene's floor must carry the floor's caustic photon flux, for pm's map and for
 // the grouped map (minus the reported dropped share), up to the edge blur at the floor's rim.
-#include "engine/grouping/group_tree.h"
+#include "engine/grouping/grouped_map.h"
 #include "engine/integrators/gpm/gpm_integrator.h"
 #include "engine/photon_map/photon_tracer.h"
 #include "engine/scene/scene.h"
@@ -109,19 +109,21 @@ double floorIntegral(const PhotonLookup& lookup, const EstimateSettings& es, int
     const double cell = double(rect.size) / res;
     const Vec3f n(0, 1, 0);
     std::vector<GatheredPhoton> got;
+    std::unique_ptr<QueryContext> ctx = lookup.makeContext();
     double sum = 0;
     for (int j = 0; j < res; ++j)
         for (int i = 0; i < res; ++i) {
             Vec3f p(float(rect.x0 + (i + 0.5) * cell), 0.0f, float(rect.z0 + (j + 0.5) * cell));
             RadianceEstimate e;
             if (unionCoverage) {
-                lookup.gather(p, n, es.nearest, INFINITY, got);
+                lookup.gather(*ctx, p, n, es.nearest, INFINITY, got);
                 e = estimateFromPhotons(got, es.nearest, INFINITY, lookup.powerScale(), n,
                                         es.kernel, [](const Vec3f&) { return Vec3f(kInvPi); });
                 if (e.used > 0 && e.radius2 > 0)
-                    e.radiance = e.radiance / lookup.kernelCoverage(p, n, e.radius2, es.kernel);
+                    e.radiance =
+                        e.radiance / lookup.kernelCoverage(*ctx, p, n, e.radius2, es.kernel);
             } else {
-                e = estimateRadianceDiffuse(lookup, p, n, Vec3f(1, 1, 1), es);
+                e = estimateRadianceDiffuse(lookup, *ctx, p, n, Vec3f(1, 1, 1), es);
             }
             sum += grey(e.radiance) * kPi * cell * cell;
         }
@@ -146,6 +148,7 @@ double floorIntegralVariant(const GroupedPhotonMap& gm, const EstimateSettings& 
     auto bsdf = [](const Vec3f&) { return Vec3f(kInvPi); };
     std::vector<uint32_t> struck;
     std::vector<GatheredPhoton> got, part;
+    GroupQueryContext ctx(gm);
     double sum = 0;
     for (int j = 0; j < res; ++j)
         for (int i = 0; i < res; ++i) {
@@ -156,14 +159,14 @@ double floorIntegralVariant(const GroupedPhotonMap& gm, const EstimateSettings& 
             if (separate) {
                 for (uint32_t g : struck) {
                     uint32_t one[1] = {g};
-                    gm.gatherFromGroupTrees(one, p, es.nearest, INFINITY, got);
+                    gm.gatherFromGroupTrees(ctx, one, p, es.nearest, INFINITY, got);
                     RadianceEstimate e = estimateFromPhotons(got, es.nearest, INFINITY,
                                                              gm.powerScale(), n, es.kernel, bsdf);
                     if (e.radius2 > 0)
                         L += grey(e.radiance) / gm.coverageOf(one, p, n, e.radius2, es.kernel);
                 }
             } else {
-                gm.gatherFromGroupTrees(struck, p, es.nearest, INFINITY, got);
+                gm.gatherFromGroupTrees(ctx, struck, p, es.nearest, INFINITY, got);
                 RadianceEstimate e = estimateFromPhotons(got, es.nearest, INFINITY, gm.powerScale(),
                                                          n, es.kernel, bsdf);
                 if (!(e.radius2 > 0)) continue;
@@ -239,6 +242,7 @@ TEST(CausticFlux, DISABLED_GlassSphereBreakdown) {
     // against its flux, by size.
     std::map<int, std::array<double, 4>> ratio; // log2 size -> flux, integral, literal, groups
     std::vector<GatheredPhoton> got;
+    GroupQueryContext ctx(gm);
     for (uint32_t g = 0; g < gm.groups().size(); ++g) {
         const PhotonGroup& grp = gm.groups()[g];
         const auto& phs = grp.tree.photons();
@@ -257,7 +261,7 @@ TEST(CausticFlux, DISABLED_GlassSphereBreakdown) {
             for (int i = 0; i < R; ++i) {
                 Vec3f p(x0 + float((i + 0.5) * dx), 0.0f, z0 + float((j + 0.5) * dz));
                 if (!grp.boundary.contains(p)) continue;
-                gm.gatherFrom(one, p, es.nearest, INFINITY, got);
+                gm.gatherFrom(ctx, one, p, es.nearest, INFINITY, got);
                 RadianceEstimate e =
                     estimateFromPhotons(got, es.nearest, INFINITY, gm.powerScale(), Vec3f(0, 1, 0),
                                         es.kernel, [](const Vec3f&) { return Vec3f(kInvPi); });

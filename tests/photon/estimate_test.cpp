@@ -33,12 +33,13 @@ PhotonKdTree planeMap(size_t m, float below, uint32_t seed) {
 double meanEstimate(const PhotonKdTree& tree, float scale, const EstimateSettings& s, Vec3f albedo,
                     int queries, double* meanRadius = nullptr) {
     KdTreeLookup lookup(&tree, scale);
+    QueryContext ctx(lookup);
     std::mt19937 rng(1234);
     std::uniform_real_distribution<float> u(0.1f, 0.9f);
     double sum = 0, rsum = 0;
     for (int q = 0; q < queries; ++q) {
-        RadianceEstimate e =
-            estimateRadianceDiffuse(lookup, Vec3f(u(rng), 0, u(rng)), Vec3f(0, 1, 0), albedo, s);
+        RadianceEstimate e = estimateRadianceDiffuse(lookup, ctx, Vec3f(u(rng), 0, u(rng)),
+                                                     Vec3f(0, 1, 0), albedo, s);
         EXPECT_TRUE(isFinite(e.radiance));
         sum += e.radiance.y;
         rsum += std::sqrt(e.radius2);
@@ -86,9 +87,11 @@ TEST(Estimate, PhotonsFromBelowAreNotCounted) {
     EXPECT_NEAR(got / (0.5 / kPi), 1.0, 0.03);
     // Seen from below (normal flipped) the other half counts.
     KdTreeLookup lookup(&tree, 1.0f / float(m));
-    RadianceEstimate up = estimateRadianceDiffuse(lookup, {0.5f, 0, 0.5f}, {0, 1, 0}, {1, 1, 1}, s);
+    QueryContext ctx(lookup);
+    RadianceEstimate up =
+        estimateRadianceDiffuse(lookup, ctx, {0.5f, 0, 0.5f}, {0, 1, 0}, {1, 1, 1}, s);
     RadianceEstimate down =
-        estimateRadianceDiffuse(lookup, {0.5f, 0, 0.5f}, {0, -1, 0}, {1, 1, 1}, s);
+        estimateRadianceDiffuse(lookup, ctx, {0.5f, 0, 0.5f}, {0, -1, 0}, {1, 1, 1}, s);
     EXPECT_EQ(up.found, 100u);
     EXPECT_EQ(up.used + down.used, 100u);
 }
@@ -96,8 +99,9 @@ TEST(Estimate, PhotonsFromBelowAreNotCounted) {
 TEST(Estimate, EmptyMapAndKernelNormalisation) {
     PhotonKdTree empty;
     KdTreeLookup lookup(&empty, 1.0f);
+    QueryContext ctx(lookup);
     EstimateSettings s;
-    RadianceEstimate e = estimateRadianceDiffuse(lookup, {0, 0, 0}, {0, 1, 0}, {1, 1, 1}, s);
+    RadianceEstimate e = estimateRadianceDiffuse(lookup, ctx, {0, 0, 0}, {0, 1, 0}, {1, 1, 1}, s);
     EXPECT_EQ(e.found, 0u);
     EXPECT_EQ(e.radiance, Vec3f(0, 0, 0));
     // Each kernel integrates to 1 over its disk (midpoint rule in r).

@@ -175,11 +175,14 @@ bool GpmIntegrator::supportsAov(Aov a) const {
     return a == Aov::Groups || PhotonMapIntegrator::supportsAov(a);
 }
 
-Vec3f GpmIntegrator::extraAov(Aov a, const Hit& hit, const Vec3f& n) const {
-    if (a != Aov::Groups) return {0, 0, 0};
-    // The caustic group whose boundary holds the point (lowest index), as a hashed colour.
-    thread_local std::vector<uint32_t> struck;
-    m_causticGroups.struckGroups(hit.p, n, struck);
+Vec3f GpmIntegrator::extraAov(Aov a, const Hit& hit, const Vec3f& n,
+                              QueryContext* causticContext) const {
+    if (a != Aov::Groups || !causticContext || m_causticLookup != &m_causticGroups)
+        return {0, 0, 0};
+    // The caustic group whose boundary holds the point (lowest index), as a hashed colour: the
+    // struck groups of the caustic estimate just made here, from its context.
+    std::span<const uint32_t> struck;
+    m_causticGroups.regionIds(*causticContext, hit.p, n, struck);
     if (struck.empty()) return {0, 0, 0};
     uint64_t h = m_causticGroups.groups()[struck[0]].sourceGroup * 0x9e3779b97f4a7c15ull;
     h ^= h >> 29;

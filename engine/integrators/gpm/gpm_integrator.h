@@ -2,7 +2,7 @@
 // (and the global map if grouping.maps has "global") replaced by grouped photon maps.
 #pragma once
 
-#include "engine/grouping/group_tree.h"
+#include "engine/grouping/grouped_map.h"
 #include "engine/grouping/merge.h"
 #include "engine/integrators/pm/pm_integrator.h"
 
@@ -52,7 +52,8 @@ protected:
     void buildLookups(PhotonPassResult& pass, const Scene& scene, const SceneDesc& desc,
                       const RenderControl& control, RenderStats& stats) override;
     bool supportsAov(Aov a) const override;
-    Vec3f extraAov(Aov a, const Hit& hit, const Vec3f& n) const override;
+    Vec3f extraAov(Aov a, const Hit& hit, const Vec3f& n,
+                   QueryContext* causticContext) const override;
 
 private:
     GroupedPhotonMap m_causticGroups, m_globalGroups;

@@ -4,7 +4,7 @@
 
 #include "engine/photon_map/pixel_reuse.h"
 
-#include <tbb/combinable.h>
+#include <tbb/enumerable_thread_specific.h>
 
 #include <cmath>
 #include <string>
@@ -50,6 +50,16 @@ Vec3f throughputRgb(const SpectralContext& sc, const SampledSpectrum& t,
 inline Vec3f orientedNormal(const Hit& h, const Vec3f& wo) {
     return dot(wo, h.ng) >= 0 ? h.ng : -h.ng;
 }
+
+// One render thread's photon-query state, held by the render pass per thread: a query context
+// per map, the pixel-reuse caches, the pixel after which the search hints were last carried on,
+// and the thread's query statistics.
+struct QueryThreadState {
+    std::unique_ptr<QueryContext> caustic, global;
+    PixelEstimateCache causticCache, globalCache;
+    int lastX = -2, lastY = -2;
+    QueryStats stats;
+};
 
 } // namespace
 
@@ -232,20 +242,24 @@ Image PhotonMapIntegrator::renderPass(const Scene& scene, const SceneDesc& desc,
     const uint32_t gatherRays = m_plan.finalGather ? ps.finalGather : 0;
     const PhotonLookup* caustic = m_causticLookup;
     const PhotonLookup* global = m_globalLookup;
-    tbb::combinable<QueryStats> qstats;
+    tbb::enumerable_thread_specific<QueryThreadState> threads;
 
     uint64_t rays0 = scene.rayCount();
     double t0 = nowSeconds();
     const float reuse = spp > 1 ? ps.pixelReuse : 0.0f;
     const int tileSize = std::max(1, opt.tileSize);
     image = renderPixels(W, H, opt, control, stats, [&](int x, int y, PixelSink& sink) {
-        QueryStats& q = qstats.local();
-        thread_local PixelEstimateCache causticCache, globalCache;
-        causticCache.reset(), globalCache.reset();
+        QueryThreadState& th = threads.local();
+        if (caustic && !th.caustic) th.caustic = caustic->makeContext();
+        if (global && !th.global) th.global = global->makeContext();
+        QueryStats& q = th.stats;
+        th.causticCache.reset(), th.globalCache.reset();
         // Search hints run along one tile row on one thread only (bit-identical images).
-        thread_local int lastX = -2, lastY = -2;
-        if (x % tileSize == 0 || x != lastX + 1 || y != lastY) resetSearchHints();
-        lastX = x, lastY = y;
+        if (x % tileSize == 0 || x != th.lastX + 1 || y != th.lastY) {
+            if (th.caustic) th.caustic->resetSearchHint();
+            if (th.global) th.global->resetSearchHint();
+        }
+        th.lastX = x, th.lastY = y;
         for (uint32_t s = 0; s < spp; ++s) {
             Rng rng = pixelRng(rs.seed, W, x, y, s);
             SampledWavelengths wl = sc.sampleWavelengths(rng.uniform());
@@ -271,16 +285,19 @@ Image PhotonMapIntegrator::renderPass(const Scene& scene, const SceneDesc& desc,
                 direct = chain.throughput * estimateDirect(scene, hit, chain.wo, wl, rng, false);
                 Vec3f T =
                     chain.viaSpecular ? throughputRgb(sc, chain.throughput, wl) : Vec3f(1, 1, 1);
-                auto estimate = [&](PixelEstimateCache& cache, const PhotonLookup& map) {
-                    return cache.get(map, reuse, hit.p, n, hit.facet, q.reused, [&] {
-                        RadianceEstimate r = estimateRadianceDiffuse(map, hit.p, n, albedo, es);
+                auto estimate = [&](PixelEstimateCache& cache, const PhotonLookup& map,
+                                    QueryContext& ctx) {
+                    return cache.get(map, ctx, reuse, hit.p, n, hit.facet, q.reused, [&] {
+                        RadianceEstimate r =
+                            estimateRadianceDiffuse(map, ctx, hit.p, n, albedo, es);
                         q.add(r);
                         return r;
                     });
                 };
-                if (caustic) causticRgb = T * estimate(causticCache, *caustic).radiance;
+                if (caustic)
+                    causticRgb = T * estimate(th.causticCache, *caustic, *th.caustic).radiance;
                 if (global && gatherRays == 0) {
-                    indirectRgb = T * estimate(globalCache, *global).radiance;
+                    indirectRgb = T * estimate(th.globalCache, *global, *th.global).radiance;
                 } else if (global && chain.depth + 1 < rs.maxDepth) {
                     // Final gathering: cosine-sampled rays, each reading the global map (which
                     // then holds every diffuse deposit) at its first diffuse hit. Emission met
@@ -294,8 +311,8 @@ Image PhotonMapIntegrator::renderPass(const Scene& scene, const SceneDesc& desc,
                                                                rs.maxDepth - chain.depth - 1);
                         if (!gc.diffuseHit) continue;
                         Vec3f ng = orientedNormal(gc.hit, gc.wo);
-                        RadianceEstimate e = estimateRadianceDiffuse(*global, gc.hit.p, ng,
-                                                                     gc.hit.material->color(), es);
+                        RadianceEstimate e = estimateRadianceDiffuse(
+                            *global, *th.global, gc.hit.p, ng, gc.hit.material->color(), es);
                         q.add(e);
                         Vec3f Tg =
                             gc.viaSpecular ? throughputRgb(sc, gc.throughput, wlg) : Vec3f(1, 1, 1);
@@ -309,7 +326,7 @@ Image PhotonMapIntegrator::renderPass(const Scene& scene, const SceneDesc& desc,
                         if (aov[int(a)] >= 0 && a != Aov::Direct && a != Aov::Caustic &&
                             a != Aov::Indirect && a != Aov::Specular && a != Aov::Albedo &&
                             a != Aov::Normal)
-                            sink.addAov(size_t(aov[int(a)]), extraAov(a, hit, n));
+                            sink.addAov(size_t(aov[int(a)]), extraAov(a, hit, n, th.caustic.get()));
             }
             Vec3f directRgb = sc.toRgb(direct, wl);
             Vec3f total = sc.toRgb(L, wl) + directRgb + causticRgb + indirectRgb;
@@ -328,12 +345,12 @@ Image PhotonMapIntegrator::renderPass(const Scene& scene, const SceneDesc& desc,
     uint64_t rays = scene.rayCount() - rays0;
     stats.set("phases", "render_s", dt, "s");
     QueryStats all;
-    qstats.combine_each([&](const QueryStats& s) {
-        all.queries += s.queries;
-        all.reused += s.reused;
-        all.found += s.found;
-        all.radius += s.radius;
-    });
+    for (const QueryThreadState& th : threads) {
+        all.queries += th.stats.queries;
+        all.reused += th.stats.reused;
+        all.found += th.stats.found;
+        all.radius += th.stats.radius;
+    }
     stats.set("photons", "queries", int64_t(all.queries), "queries");
     stats.set("photons", "reused_estimates", int64_t(all.reused), "estimates");
     stats.set("photons", "pixel_reuse", double(reuse), "of the radius");

@@ -47,9 +47,14 @@ protected:
     virtual void buildLookups(PhotonPassResult& pass, const Scene& scene, const SceneDesc& desc,
                               const RenderControl& control, RenderStats& stats);
     // An extra AOV value at the first diffuse hit for layers pm does not produce (GPM: "groups");
-    // return false to leave the layer out (pm warns about it).
+    // return false to leave the layer out (pm warns about it). causticContext: the thread's
+    // query context for m_causticLookup (null without a caustic map), after its estimate at hit.
     virtual bool supportsAov(Aov a) const;
-    virtual Vec3f extraAov(Aov a, const Hit& hit, const Vec3f& n) const { return {0, 0, 0}; }
+    virtual Vec3f extraAov(Aov a, const Hit& hit, const Vec3f& n,
+                           QueryContext* causticContext) const {
+        (void)a, (void)hit, (void)n, (void)causticContext;
+        return {0, 0, 0};
+    }
 
     // Builds one kd-tree per non-empty map and points the lookups at them.
     void buildKdTreeLookups(PhotonPassResult& pass, RenderStats& stats);

@@ -1,10 +1,12 @@
-// The double-layer group tree against a linear scan with the same filter, the surface-side
-// filter at a zero-thickness wall, and the N-nearest merge across struck groups.
-#include "engine/grouping/group_tree.h"
+// The grouped map's N-nearest search across struck groups against brute force, the surface-side
+// filter at a zero-thickness wall, the noise fallback, and the regions pixel reuse compares. (The
+// group indexes against each other: group_index_test.cpp.)
+#include "engine/grouping/grouped_map.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <memory>
 #include <random>
 
 using namespace gpm;
@@ -85,25 +87,23 @@ std::unique_ptr<Built> buildMap(uint64_t seed, int beams) {
 }
 } // namespace
 
-TEST(GroupTree, DoubleLayerMatchesLinearScan) {
+TEST(GroupedMap, SharedSearchMatchesBruteForce) {
     auto b = buildMap(1, 300);
     const GroupedPhotonMap& map = b->map;
     EXPECT_EQ(map.groups().size(), b->clustering.validGroupCount());
     std::mt19937_64 rng(9);
-    std::vector<uint32_t> tree, linear, all;
+    std::vector<uint32_t> tree;
     std::vector<GatheredPhoton> got;
     size_t nonEmpty = 0;
+    auto ctxOwner = std::make_unique<GroupQueryContext>(map);
+    GroupQueryContext& ctx = *ctxOwner;
     for (int q = 0; q < 3000; ++q) {
         Vec3f p, n;
         randomQuery(rng, q % 3, p, n);
-        map.struckGroups(p, n, tree); // the grid
-        map.struckGroupsLinear(p, n, linear);
-        ASSERT_EQ(tree, linear) << "query " << q;
-        map.struckGroupsTree(p, n, all); // the dissertation's double-layer kd-tree
-        ASSERT_EQ(all, linear) << "query " << q;
+        map.struckGroups(p, n, tree, &ctx.counters); // the grid
         nonEmpty += !tree.empty();
         // N nearest across the struck groups == brute force over their photons.
-        map.gatherFrom(tree, p, 10, INFINITY, got);
+        map.gatherFrom(ctx, tree, p, 10, INFINITY, got);
         std::vector<float> ref;
         for (uint32_t g : tree)
             for (auto& ph : map.groups()[g].tree.photons())
@@ -116,18 +116,23 @@ TEST(GroupTree, DoubleLayerMatchesLinearScan) {
         ASSERT_EQ(mine, ref);
         // gather() is exactly struck groups + merge.
         std::vector<GatheredPhoton> viaLookup;
-        map.gather(p, n, 10, INFINITY, viaLookup);
+        map.gather(ctx, p, n, 10, INFINITY, viaLookup);
         ASSERT_EQ(viaLookup.size(), got.size());
         // The shared filtered tree == each struck group's own tree in turn.
         std::vector<GatheredPhoton> perGroup;
-        map.gatherFromGroupTrees(tree, p, 10, INFINITY, perGroup);
+        map.gatherFromGroupTrees(ctx, tree, p, 10, INFINITY, perGroup);
         std::vector<float> theirs;
         for (auto& g : perGroup) theirs.push_back(g.d2);
         std::sort(theirs.begin(), theirs.end());
         ASSERT_EQ(theirs, ref);
     }
     EXPECT_GT(nonEmpty, 300u); // the test exercised real hits
+    // The context's counts reach the map when it ends.
+    EXPECT_EQ(map.counters().queries, 0u);
+    const uint64_t counted = ctx.counters.queries;
+    ctxOwner.reset();
     const GroupQueryCounters c = map.counters();
+    EXPECT_EQ(c.queries, counted);
     EXPECT_GT(c.queries, 0u);
     EXPECT_LT(double(c.nodesVisited) / double(c.queries),
               double(map.groups().size())); // the first layer prunes
@@ -135,7 +140,7 @@ TEST(GroupTree, DoubleLayerMatchesLinearScan) {
     EXPECT_GE(map.gridEntries(), map.groups().size());
 }
 
-TEST(GroupTree, ZeroThicknessWallDoesNotLeak) {
+TEST(GroupedMap, ZeroThicknessWallDoesNotLeak) {
     // One beam on the left side of the wall x = 0 (lit from -x).
     Scene s;
     std::mt19937_64 rng(3);
@@ -160,18 +165,20 @@ TEST(GroupTree, ZeroThicknessWallDoesNotLeak) {
     ASSERT_EQ(map.groups().size(), 1u);
     EXPECT_EQ(map.absorbedNoise(), std::vector<uint32_t>{200});
     std::vector<GatheredPhoton> out;
-    EXPECT_EQ(map.gather({0, 1, 0}, {-1, 0, 0}, 50, INFINITY, out), 50u);   // the lit side
-    EXPECT_EQ(map.gather({0, 1, 0}, {1, 0, 0}, 50, INFINITY, out), 0u);     // the other side
-    EXPECT_EQ(map.gather({0.01f, 1, 0}, {0, 1, 0}, 50, INFINITY, out), 0u); // a floor nearby
-    EXPECT_EQ(map.gather({0, 1.7f, 0}, {-1, 0, 0}, 50, INFINITY, out), 0u); // outside the beam
+    GroupQueryContext ctx(map);
+    EXPECT_EQ(map.gather(ctx, {0, 1, 0}, {-1, 0, 0}, 50, INFINITY, out), 50u);   // the lit side
+    EXPECT_EQ(map.gather(ctx, {0, 1, 0}, {1, 0, 0}, 50, INFINITY, out), 0u);     // the other side
+    EXPECT_EQ(map.gather(ctx, {0.01f, 1, 0}, {0, 1, 0}, 50, INFINITY, out), 0u); // a floor nearby
+    EXPECT_EQ(map.gather(ctx, {0, 1.7f, 0}, {-1, 0, 0}, 50, INFINITY, out), 0u); // off the beam
     // Standard PM's single kd-tree returns them on the wrong side too.
     std::vector<Photon> lit(s.photons.begin(), s.photons.begin() + 200);
     PhotonKdTree all(lit);
     KdTreeLookup pm(&all, 1.0f);
-    EXPECT_EQ(pm.gather({0, 1, 0}, {1, 0, 0}, 50, INFINITY, out), 50u);
+    QueryContext pmCtx(pm);
+    EXPECT_EQ(pm.gather(pmCtx, {0, 1, 0}, {1, 0, 0}, 50, INFINITY, out), 50u);
 }
 
-TEST(GroupTree, NoiseGroupsAreDroppedAndCounted) {
+TEST(GroupedMap, NoiseGroupsAreDroppedAndCounted) {
     auto b = buildMap(2, 60);
     uint64_t valid = b->clustering.validPhotonCount();
     // Without the fallback exactly the valid photons are kept.
@@ -203,17 +210,18 @@ TEST(GroupTree, NoiseGroupsAreDroppedAndCounted) {
     }
 }
 
-TEST(GroupTree, EmptyMap) {
+TEST(GroupedMap, EmptyMap) {
     GroupedPhotonMap map;
     HistorySet h;
     Clustering c = clusterHistories(h, 3);
     map.build({}, {}, c, 1.0f, GroupMapSettings{});
     std::vector<GatheredPhoton> out;
     EXPECT_TRUE(map.empty());
-    EXPECT_EQ(map.gather({0, 0, 0}, {0, 1, 0}, 10, INFINITY, out), 0u);
+    GroupQueryContext ctx(map);
+    EXPECT_EQ(map.gather(ctx, {0, 0, 0}, {0, 1, 0}, 10, INFINITY, out), 0u);
 }
 
-TEST(GroupTree, RegionsSplitAtBoundaries) {
+TEST(GroupedMap, RegionsSplitAtBoundaries) {
     // Two overlapping beams on the floor (A around x = -0.3, B around x = +0.3, radius 0.5) with
     // different histories, so two groups whose boundaries overlap on -0.2 < x < 0.2.
     Scene s;
@@ -250,7 +258,8 @@ TEST(GroupTree, RegionsSplitAtBoundaries) {
 
     auto region = [&](const PhotonLookup& l, const Vec3f& p, const Vec3f& n) {
         std::vector<PhotonLookup::RegionEntry> r;
-        EXPECT_EQ(l.region(p, n, r), &l == &map);
+        std::unique_ptr<QueryContext> ctx = l.makeContext();
+        EXPECT_EQ(l.region(*ctx, p, n, r), &l == &map);
         return r;
     };
     auto sim = [&](const Vec3f& p, const Vec3f& q) {
@@ -269,12 +278,17 @@ TEST(GroupTree, RegionsSplitAtBoundaries) {
     EXPECT_EQ(sim(outside, onlyA1), 0.0f);
     EXPECT_EQ(sim(outside, outside), 1.0f);
     EXPECT_TRUE(region(map, onlyA1, -up).empty()); // the unlit side of the floor strikes nothing
-    // The region does not depend on what this thread queried before (the cached last query).
+    // The region does not depend on what the context queried before (its cached last query).
     std::vector<GatheredPhoton> out;
-    map.gather(both1, up, 10, INFINITY, out);
-    EXPECT_EQ(region(map, onlyA1, up)[0].id, a[0].id);
-    map.gather(onlyA1, up, 10, INFINITY, out);
-    EXPECT_EQ(region(map, both1, up).size(), 2u);
+    GroupQueryContext ctx(map);
+    std::vector<PhotonLookup::RegionEntry> r;
+    map.gather(ctx, both1, up, 10, INFINITY, out);
+    ASSERT_TRUE(map.region(ctx, onlyA1, up, r));
+    EXPECT_EQ(r.size(), 1u);
+    EXPECT_EQ(r[0].id, a[0].id);
+    map.gather(ctx, onlyA1, up, 10, INFINITY, out);
+    ASSERT_TRUE(map.region(ctx, both1, up, r));
+    EXPECT_EQ(r.size(), 2u);
     // A plain kd-tree lookup has no regions (one region everywhere).
     PhotonKdTree all(s.photons);
     KdTreeLookup plain(&all, 1.0f);
@@ -284,6 +298,7 @@ TEST(GroupTree, RegionsSplitAtBoundaries) {
     // groups), keys are equal exactly when the struck lists are, and 0 exactly when empty.
     auto b = buildMap(5, 300);
     const GroupedPhotonMap& big = b->map;
+    GroupQueryContext bigCtx(big);
     std::uniform_real_distribution<float> near(-0.05f, 0.05f);
     size_t equalNonEmpty = 0, differ = 0, collisions = 0, splits = 0;
     for (int q = 0; q < 2000; ++q) {
@@ -298,8 +313,8 @@ TEST(GroupTree, RegionsSplitAtBoundaries) {
         big.struckGroups(p, n, g1);
         big.struckGroups(p2, n, g2);
         std::vector<PhotonLookup::RegionEntry> r1, r2;
-        ASSERT_TRUE(big.region(p, n, r1));
-        ASSERT_TRUE(big.region(p2, n, r2));
+        ASSERT_TRUE(big.region(bigCtx, p, n, r1));
+        ASSERT_TRUE(big.region(bigCtx, p2, n, r2));
         ASSERT_EQ(r1.size(), g1.size()) << "query " << q;
         for (size_t i = 0; i < r1.size(); ++i) ASSERT_EQ(r1[i].id, g1[i]) << "query " << q;
         const float similarity = regionSimilarity(r1, r2);
