@@ -405,7 +405,7 @@ EdgeMass edgeMass(Vec2f a, Vec2f b, const GroupBoundary::RadialPoly& k, bool wan
     // mass (P(1) = 1) per unit angle is the angle itself, so only [s1, s2] differs from it.
     // The angle [s1, s2] subtends: the points are s e - h n in the edge's frame (e, n).
     // The angle in float (atan2f): its rounding (~1e-7 rad) is far below any share that matters,
-    // and libm's double atan2 was a sixth of the exact shares' cost (callgrind, session 10).
+    // and libm's double atan2 costs a large part of the exact shares' time.
     if (s2 > s1)
         m.massMinusAngle =
             h * (F(s2) - F(s1)) - double(std::atan2(float(h * (s2 - s1)), float(s1 * s2 + h2)));

@@ -103,9 +103,8 @@ struct KnnHeap {
     }
 };
 
-// Squared distance in the order the searches have always summed it (dx² + dy² + dz²). Not
-// lengthSquared(p - x): the same floats, but GCC compiled pm's nearest() with it to 0.6 % more
-// instructions (callgrind, session 9).
+// Squared distance in the order the searches sum it (dx² + dy² + dz²). Not lengthSquared(p - x):
+// the same floats, but GCC compiles pm's nearest() with it to more instructions.
 inline float distance2(const Vec3f& p, const Vec3f& x) {
     const float dx = p.x - x.x, dy = p.y - x.y, dz = p.z - x.z;
     return dx * dx + dy * dy + dz * dz;
@@ -121,8 +120,8 @@ template <typename Keep>
     const float& bound = heap.bound;
     // The distance test and the filter are written out at both call sites, not in a lambda, and
     // the search is flattened (KnnHeap::offer inlined): GCC's inlining of such a lambda and of
-    // offer into it flipped with unrelated edits nearby, a call per photon visited or kept
-    // (callgrind, session 9). pm's nearest() is left to the heuristics, which inline offer there.
+    // offer into it flips with unrelated edits nearby, a call per photon visited or kept. pm's
+    // nearest() is left to the heuristics, which inline offer there.
     const Photon* ph = m_photons.data();
     struct Entry {
         uint32_t lo, hi;

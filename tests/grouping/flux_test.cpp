@@ -99,8 +99,9 @@ struct FluxSetup {
 };
 
 // Irradiance (E = π L for albedo 1) integrated over the floor on a res × res grid of cell centres.
-// unionCoverage: the estimate before the fix (one disk over all struck groups' photons, divided
-// by the kernel share covered by the union of their boundaries: kernelCoverage).
+// unionCoverage: the estimate from one disk over all struck groups' photons, divided by the
+// kernel share covered by the union of their boundaries (gather + kernelCoverage), instead of the
+// render path's gatherWeighted.
 struct FloorRect {
     float x0 = -1, z0 = -1, size = 2; // a square of the floor plane y = 0
 };
@@ -279,13 +280,14 @@ TEST(CausticFlux, DISABLED_GlassSphereBreakdown) {
             "  size %4d..%4d: %3.0f groups, flux %.4f, own integral %.2f%% (literal %.2f%%)\n",
             1 << b, (2 << b) - 1, r[3], r[0], 100 * r[1] / r[0], 100 * r[2] / r[0]);
     {
-        const double before = floorIntegral(gm, es, 200, /*unionCoverage=*/true);
+        const double unionShare = floorIntegral(gm, es, 200, /*unionCoverage=*/true);
         const double a = floorIntegralVariant(gm, es, 200, false);
         const double b = floorIntegralVariant(gm, es, 200, true);
         std::printf("res 200, share of the grouped floor flux: one disk + the union's coverage "
-                    "(before) %.2f%%; one disk + each group's coverage %.2f%%; each group alone, "
-                    "summed %.2f%%\n",
-                    100 * before / groupedFloor, 100 * a / groupedFloor, 100 * b / groupedFloor);
+                    "%.2f%%; one disk + each group's coverage %.2f%%; each group alone, summed "
+                    "%.2f%%\n",
+                    100 * unionShare / groupedFloor, 100 * a / groupedFloor,
+                    100 * b / groupedFloor);
         // The same map with the large groups normalised by their union's share.
         GroupedPhotonMap g2;
         buildPerGroup(t, rep, g2, false);
@@ -312,26 +314,28 @@ TEST(CausticFlux, DISABLED_GlassSphereBreakdown) {
     }
 }
 
-// Issue 5: the grouped caustic integrated over the floor keeps the floor's grouped photon flux,
-// and matches pm's integral but for the dropped share. pm's own integral checks the harness (an
-// unbiased estimator up to edge blur). Before the fixes (docs/gpm.md, decision 8): 79 % (a small
-// group inside a larger one was normalised by the union's coverage and shared the larger group's
-// disk), then 92 % (small groups alone with the smooth kernel; large ones by the union's share).
+// The grouped caustic integrated over the floor keeps the floor's grouped photon flux, and matches
+// pm's integral but for the dropped share. pm's own integral checks the harness (an unbiased
+// estimator up to edge blur). The estimate from one disk over all struck groups, divided by the
+// union's coverage, is measured too: it loses the flux of small groups lying inside larger ones
+// (they share the larger group's disk), so the harness can tell the two apart (docs/gpm.md,
+// decision 8).
 TEST(CausticFlux, GroupedFloorIntegralKeepsTheFlux) {
     Traced t = traceGlassSphere();
     ASSERT_TRUE(t.scene);
     FluxSetup f(t);
     ASSERT_GT(f.floorFlux, 0);
     const double ip = floorIntegral(f.pm, f.es, 200), ig = floorIntegral(f.gm, f.es, 200);
-    const double before = floorIntegral(f.gm, f.es, 200, true);
+    const double unionShare = floorIntegral(f.gm, f.es, 200, true);
     const double expected = ip * (1 - f.rep.droppedFluxShare);
     std::printf("floor flux %.4f (grouped %.4f, dropped %.2f%%); integral pm %.4f, gpm %.4f "
                 "(%.2f%% of pm minus dropped; union coverage %.2f%%)\n",
                 f.floorFlux, f.groupedFloor, 100 * f.rep.droppedFluxShare, ip, ig,
-                100 * ig / expected, 100 * before / expected);
+                100 * ig / expected, 100 * unionShare / expected);
     EXPECT_NEAR(ip / f.floorFlux, 1.0, 0.02);
-    EXPECT_LT(before / f.groupedFloor, 0.85); // what the harness measured before the fix (79 %)
-    // Measured 99.4 % of pm's integral minus the dropped share.
+    // The union's coverage keeps about 79 % here: the harness sees the small groups' lost flux.
+    EXPECT_LT(unionShare / f.groupedFloor, 0.85);
+    // The render path's estimate keeps about 99.4 % of pm's integral minus the dropped share.
     EXPECT_GT(ig / f.groupedFloor, 0.975);
     EXPECT_LT(ig / f.groupedFloor, 1.03);
     EXPECT_GT(ig / expected, 0.975);
@@ -470,7 +474,9 @@ TEST(CausticFlux, BrilliantFloorIntegralKeepsTheFlux) {
             hits += !grid.empty();
         }
         EXPECT_GT(hits, 1500u);
-        EXPECT_EQ(mismatches, 0u); // 1 before contains2d measured its tolerance to the edge
+        // Points within the boundary test's tolerance band of an edge are where a grid built on
+        // a wrong tolerance would disagree.
+        EXPECT_EQ(mismatches, 0u);
     }
     // Traced boundaries (with concave gaps and sliver sectors) against the winding number of
     // their own outline, at random points of their boxes away from the outline.
