@@ -1,6 +1,7 @@
 // Coverage normalisation (docs/gpm.md, decision 8): a uniformly lit group bounded by a straight
 // edge gives the right irradiance up to the edge; the literal eq. 4.1 is about half dark there.
 #include "engine/grouping/grouped_map.h"
+#include "tests/grouping/test_photons.h"
 
 #include <gtest/gtest.h>
 
@@ -9,14 +10,9 @@
 using namespace gpm;
 
 namespace {
+// A floor photon lit from above.
 Photon photonAt(const Vec3f& p, uint32_t index) {
-    Photon ph{};
-    ph.position = p;
-    ph.setRelativePower({1, 1, 1});
-    ph.direction = encodeOctahedral(Vec3f(0, 1, 0));
-    ph.facet = 0;
-    ph.index = index;
-    return ph;
+    return gpm::testing::testPhoton(p, {0, 1, 0}, 0, index);
 }
 
 // One group: photons uniform on the square [0, 1]² of the floor y = 0 (density `count` per m²),

@@ -3,6 +3,7 @@
 #include "engine/integrators/gpm/gpm_integrator.h"
 #include "engine/scene/scene.h"
 #include "sceneformat/parser.h"
+#include "tests/grouping/test_photons.h"
 
 #include <gtest/gtest.h>
 
@@ -23,15 +24,7 @@ objects:
   - {type: sphere, material: glass, center: [-1, 0.5, 0], radius: 0.2, subdivisions: 1}
 )";
 
-Photon photonAt(const Vec3f& p, const Vec3f& wi, uint32_t facet, uint32_t index) {
-    Photon ph{};
-    ph.position = p;
-    ph.setRelativePower({1, 1, 1});
-    ph.direction = encodeOctahedral(wi);
-    ph.facet = facet;
-    ph.index = index;
-    return ph;
-}
+using gpm::testing::testPhoton;
 } // namespace
 
 TEST(GpmReceiver, SideSplitsTheTwoFacesOfAWallAndFacetsKeepQuadsWhole) {
@@ -55,10 +48,10 @@ TEST(GpmReceiver, SideSplitsTheTwoFacesOfAWallAndFacetsKeepQuadsWhole) {
     // Four photons with the same raw history [light 0, receiver]: two on the floor (one per
     // triangle), one on each side of the wall.
     PhotonMapData map;
-    map.photons = {photonAt({-1.5f, 0, 0.5f}, {0, 1, 0}, floorF, 0),
-                   photonAt({1.5f, 0, -0.5f}, {0, 1, 0}, floorF, 1),
-                   photonAt({0, 1, 0}, {-1, 0, 0}, wallF, 2),
-                   photonAt({0, 1, 0}, {1, 0, 0}, wallF, 3)};
+    map.photons = {testPhoton({-1.5f, 0, 0.5f}, {0, 1, 0}, floorF, 0),
+                   testPhoton({1.5f, 0, -0.5f}, {0, 1, 0}, floorF, 1),
+                   testPhoton({0, 1, 0}, {-1, 0, 0}, wallF, 2),
+                   testPhoton({0, 1, 0}, {1, 0, 0}, wallF, 3)};
     for (auto& p : map.photons) {
         map.histories.ids.push_back(0);
         map.histories.ids.push_back(p.facet);

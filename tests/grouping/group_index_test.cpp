@@ -8,6 +8,7 @@
 #include "engine/integrators/gpm/gpm_integrator.h"
 #include "engine/photon_map/photon_tracer.h"
 #include "engine/scene/scene.h"
+#include "tests/grouping/test_photons.h"
 #include "tests/photon/pm_scenes.h"
 
 #include <gtest/gtest.h>
@@ -110,15 +111,6 @@ std::vector<Query> queriesNear(const GroupedPhotonMap& map, size_t count, uint64
     return out;
 }
 
-Photon photonAt(const Vec3f& p, const Vec3f& wi, uint32_t index) {
-    Photon ph{};
-    ph.position = p;
-    ph.setRelativePower({1, 1, 1});
-    ph.direction = encodeOctahedral(wi);
-    ph.index = index;
-    return ph;
-}
-
 // Degenerate and small groups, each its own history: triangles of three photons, collinear
 // strips, coincident disks, small groups inside two large ones on the floor, groups on a wall's
 // two sides and on a tilted plane, and noise pairs below the valid size.
@@ -128,7 +120,7 @@ struct SmallGroups {
     HistorySet histories;
     uint32_t next = 100;
     void add(const Vec3f& p, const Vec3f& n, uint32_t history) {
-        photons.push_back(photonAt(p, n, uint32_t(photons.size())));
+        photons.push_back(gpm::testing::testPhoton(p, n, 0, uint32_t(photons.size())));
         normals.push_back(n);
         histories.add({0, history, 0});
     }

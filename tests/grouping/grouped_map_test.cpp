@@ -2,6 +2,7 @@
 // filter at a zero-thickness wall, the noise fallback, and the regions pixel reuse compares. (The
 // group indexes against each other: group_index_test.cpp.)
 #include "engine/grouping/grouped_map.h"
+#include "tests/grouping/test_photons.h"
 
 #include <gtest/gtest.h>
 
@@ -18,15 +19,7 @@ struct Scene {
     HistorySet histories;
 };
 
-Photon makePhoton(const Vec3f& p, const Vec3f& wi, uint32_t facet, uint32_t index) {
-    Photon ph{};
-    ph.position = p;
-    ph.setRelativePower({1, 1, 1});
-    ph.direction = encodeOctahedral(wi);
-    ph.facet = facet;
-    ph.index = index;
-    return ph;
-}
+using gpm::testing::testPhoton;
 
 // Beams (disks of photons) on a floor (y = 0, lit from above) and on both sides of a
 // zero-thickness wall x = 0 (left side lit from -x, right side from +x), plus noise pairs.
@@ -47,7 +40,7 @@ Scene makeScene(uint64_t seed, int beams) {
                 p = {0, x, y}, n = {-1, 0, 0}, facet = 1;
             else
                 p = {0, x, y}, n = {1, 0, 0}, facet = 1;
-            s.photons.push_back(makePhoton(p, n, facet, uint32_t(s.photons.size())));
+            s.photons.push_back(testPhoton(p, n, facet, uint32_t(s.photons.size())));
             s.normals.push_back(n);
             s.histories.add({0, 100 + beam, facet * 2 + (surface == 2)});
         }
@@ -147,16 +140,16 @@ TEST(GroupedMap, ZeroThicknessWallDoesNotLeak) {
     std::uniform_real_distribution<float> u(-0.5f, 0.5f);
     for (int i = 0; i < 200; ++i) {
         Vec3f p(0, 1 + u(rng), u(rng));
-        s.photons.push_back(makePhoton(p, {-1, 0, 0}, 1, uint32_t(i)));
+        s.photons.push_back(testPhoton(p, {-1, 0, 0}, 1, uint32_t(i)));
         s.normals.push_back({-1, 0, 0});
         s.histories.add({0, 50, 2});
     }
     // Two noise photons at the beam's centre: one lit from the same side (absorbed by the beam),
     // one from the dark side (must stay dropped: absorbing it would leak).
-    s.photons.push_back(makePhoton({0, 1, 0.01f}, {-1, 0, 0}, 1, 200));
+    s.photons.push_back(testPhoton({0, 1, 0.01f}, {-1, 0, 0}, 1, 200));
     s.normals.push_back({-1, 0, 0});
     s.histories.add({0, 51, 2});
-    s.photons.push_back(makePhoton({0, 1, 0.02f}, {1, 0, 0}, 1, 201));
+    s.photons.push_back(testPhoton({0, 1, 0.02f}, {1, 0, 0}, 1, 201));
     s.normals.push_back({1, 0, 0});
     s.histories.add({0, 52, 3});
     Clustering c = clusterHistories(s.histories, 3);
@@ -231,7 +224,7 @@ TEST(GroupedMap, RegionsSplitAtBoundaries) {
         for (int i = 0; i < 400; ++i) {
             float r = 0.5f * std::sqrt(u(rng)), t = 2 * kPi * u(rng);
             Vec3f p((beam ? 0.3f : -0.3f) + r * std::cos(t), 0, r * std::sin(t));
-            s.photons.push_back(makePhoton(p, {0, 1, 0}, 0, uint32_t(s.photons.size())));
+            s.photons.push_back(testPhoton(p, {0, 1, 0}, 0, uint32_t(s.photons.size())));
             s.normals.push_back({0, 1, 0});
             s.histories.add({0, 60u + uint32_t(beam), 0});
         }
