@@ -1,7 +1,7 @@
 // Flux conservation of the grouped caustic map (issue 5): the caustic irradiance integrated over
 // the glass-sphere scene's floor must carry the floor's caustic photon flux, for pm's map and for
 // the grouped map (minus the reported dropped share), up to the edge blur at the floor's rim.
-#include "engine/grouping/group_tree.h"
+#include "engine/grouping/grouped_map.h"
 #include "engine/integrators/gpm/gpm_integrator.h"
 #include "engine/photon_map/photon_tracer.h"
 #include "engine/scene/scene.h"
@@ -99,8 +99,9 @@ struct FluxSetup {
 };
 
 // Irradiance (E = π L for albedo 1) integrated over the floor on a res × res grid of cell centres.
-// unionCoverage: the estimate before the fix (one disk over all struck groups' photons, divided
-// by the kernel share covered by the union of their boundaries: kernelCoverage).
+// unionCoverage: the estimate from one disk over all struck groups' photons, divided by the
+// kernel share covered by the union of their boundaries (gather + kernelCoverage), instead of the
+// render path's gatherWeighted.
 struct FloorRect {
     float x0 = -1, z0 = -1, size = 2; // a square of the floor plane y = 0
 };
@@ -109,19 +110,21 @@ double floorIntegral(const PhotonLookup& lookup, const EstimateSettings& es, int
     const double cell = double(rect.size) / res;
     const Vec3f n(0, 1, 0);
     std::vector<GatheredPhoton> got;
+    std::unique_ptr<QueryContext> ctx = lookup.makeContext();
     double sum = 0;
     for (int j = 0; j < res; ++j)
         for (int i = 0; i < res; ++i) {
             Vec3f p(float(rect.x0 + (i + 0.5) * cell), 0.0f, float(rect.z0 + (j + 0.5) * cell));
             RadianceEstimate e;
             if (unionCoverage) {
-                lookup.gather(p, n, es.nearest, INFINITY, got);
+                lookup.gather(*ctx, p, n, es.nearest, INFINITY, got);
                 e = estimateFromPhotons(got, es.nearest, INFINITY, lookup.powerScale(), n,
                                         es.kernel, [](const Vec3f&) { return Vec3f(kInvPi); });
                 if (e.used > 0 && e.radius2 > 0)
-                    e.radiance = e.radiance / lookup.kernelCoverage(p, n, e.radius2, es.kernel);
+                    e.radiance =
+                        e.radiance / lookup.kernelCoverage(*ctx, p, n, e.radius2, es.kernel);
             } else {
-                e = estimateRadianceDiffuse(lookup, p, n, Vec3f(1, 1, 1), es);
+                e = estimateRadianceDiffuse(lookup, *ctx, p, n, Vec3f(1, 1, 1), es);
             }
             sum += grey(e.radiance) * kPi * cell * cell;
         }
@@ -146,6 +149,7 @@ double floorIntegralVariant(const GroupedPhotonMap& gm, const EstimateSettings& 
     auto bsdf = [](const Vec3f&) { return Vec3f(kInvPi); };
     std::vector<uint32_t> struck;
     std::vector<GatheredPhoton> got, part;
+    GroupQueryContext ctx(gm);
     double sum = 0;
     for (int j = 0; j < res; ++j)
         for (int i = 0; i < res; ++i) {
@@ -156,14 +160,14 @@ double floorIntegralVariant(const GroupedPhotonMap& gm, const EstimateSettings& 
             if (separate) {
                 for (uint32_t g : struck) {
                     uint32_t one[1] = {g};
-                    gm.gatherFromGroupTrees(one, p, es.nearest, INFINITY, got);
+                    gm.gatherFromGroupTrees(ctx, one, p, es.nearest, INFINITY, got);
                     RadianceEstimate e = estimateFromPhotons(got, es.nearest, INFINITY,
                                                              gm.powerScale(), n, es.kernel, bsdf);
                     if (e.radius2 > 0)
                         L += grey(e.radiance) / gm.coverageOf(one, p, n, e.radius2, es.kernel);
                 }
             } else {
-                gm.gatherFromGroupTrees(struck, p, es.nearest, INFINITY, got);
+                gm.gatherFromGroupTrees(ctx, struck, p, es.nearest, INFINITY, got);
                 RadianceEstimate e = estimateFromPhotons(got, es.nearest, INFINITY, gm.powerScale(),
                                                          n, es.kernel, bsdf);
                 if (!(e.radius2 > 0)) continue;
@@ -239,6 +243,7 @@ TEST(CausticFlux, DISABLED_GlassSphereBreakdown) {
     // against its flux, by size.
     std::map<int, std::array<double, 4>> ratio; // log2 size -> flux, integral, literal, groups
     std::vector<GatheredPhoton> got;
+    GroupQueryContext ctx(gm);
     for (uint32_t g = 0; g < gm.groups().size(); ++g) {
         const PhotonGroup& grp = gm.groups()[g];
         const auto& phs = grp.tree.photons();
@@ -257,7 +262,7 @@ TEST(CausticFlux, DISABLED_GlassSphereBreakdown) {
             for (int i = 0; i < R; ++i) {
                 Vec3f p(x0 + float((i + 0.5) * dx), 0.0f, z0 + float((j + 0.5) * dz));
                 if (!grp.boundary.contains(p)) continue;
-                gm.gatherFrom(one, p, es.nearest, INFINITY, got);
+                gm.gatherFrom(ctx, one, p, es.nearest, INFINITY, got);
                 RadianceEstimate e =
                     estimateFromPhotons(got, es.nearest, INFINITY, gm.powerScale(), Vec3f(0, 1, 0),
                                         es.kernel, [](const Vec3f&) { return Vec3f(kInvPi); });
@@ -275,13 +280,14 @@ TEST(CausticFlux, DISABLED_GlassSphereBreakdown) {
             "  size %4d..%4d: %3.0f groups, flux %.4f, own integral %.2f%% (literal %.2f%%)\n",
             1 << b, (2 << b) - 1, r[3], r[0], 100 * r[1] / r[0], 100 * r[2] / r[0]);
     {
-        const double before = floorIntegral(gm, es, 200, /*unionCoverage=*/true);
+        const double unionShare = floorIntegral(gm, es, 200, /*unionCoverage=*/true);
         const double a = floorIntegralVariant(gm, es, 200, false);
         const double b = floorIntegralVariant(gm, es, 200, true);
         std::printf("res 200, share of the grouped floor flux: one disk + the union's coverage "
-                    "(before) %.2f%%; one disk + each group's coverage %.2f%%; each group alone, "
-                    "summed %.2f%%\n",
-                    100 * before / groupedFloor, 100 * a / groupedFloor, 100 * b / groupedFloor);
+                    "%.2f%%; one disk + each group's coverage %.2f%%; each group alone, summed "
+                    "%.2f%%\n",
+                    100 * unionShare / groupedFloor, 100 * a / groupedFloor,
+                    100 * b / groupedFloor);
         // The same map with the large groups normalised by their union's share.
         GroupedPhotonMap g2;
         buildPerGroup(t, rep, g2, false);
@@ -308,26 +314,28 @@ TEST(CausticFlux, DISABLED_GlassSphereBreakdown) {
     }
 }
 
-// Issue 5: the grouped caustic integrated over the floor keeps the floor's grouped photon flux,
-// and matches pm's integral but for the dropped share. pm's own integral checks the harness (an
-// unbiased estimator up to edge blur). Before the fixes (docs/gpm.md, decision 8): 79 % (a small
-// group inside a larger one was normalised by the union's coverage and shared the larger group's
-// disk), then 92 % (small groups alone with the smooth kernel; large ones by the union's share).
+// The grouped caustic integrated over the floor keeps the floor's grouped photon flux, and matches
+// pm's integral but for the dropped share. pm's own integral checks the harness (an unbiased
+// estimator up to edge blur). The estimate from one disk over all struck groups, divided by the
+// union's coverage, is measured too: it loses the flux of small groups lying inside larger ones
+// (they share the larger group's disk), so the harness can tell the two apart (docs/gpm.md,
+// decision 8).
 TEST(CausticFlux, GroupedFloorIntegralKeepsTheFlux) {
     Traced t = traceGlassSphere();
     ASSERT_TRUE(t.scene);
     FluxSetup f(t);
     ASSERT_GT(f.floorFlux, 0);
     const double ip = floorIntegral(f.pm, f.es, 200), ig = floorIntegral(f.gm, f.es, 200);
-    const double before = floorIntegral(f.gm, f.es, 200, true);
+    const double unionShare = floorIntegral(f.gm, f.es, 200, true);
     const double expected = ip * (1 - f.rep.droppedFluxShare);
     std::printf("floor flux %.4f (grouped %.4f, dropped %.2f%%); integral pm %.4f, gpm %.4f "
                 "(%.2f%% of pm minus dropped; union coverage %.2f%%)\n",
                 f.floorFlux, f.groupedFloor, 100 * f.rep.droppedFluxShare, ip, ig,
-                100 * ig / expected, 100 * before / expected);
+                100 * ig / expected, 100 * unionShare / expected);
     EXPECT_NEAR(ip / f.floorFlux, 1.0, 0.02);
-    EXPECT_LT(before / f.groupedFloor, 0.85); // what the harness measured before the fix (79 %)
-    // Measured 99.4 % of pm's integral minus the dropped share.
+    // The union's coverage keeps about 79 % here: the harness sees the small groups' lost flux.
+    EXPECT_LT(unionShare / f.groupedFloor, 0.85);
+    // The render path's estimate keeps about 99.4 % of pm's integral minus the dropped share.
     EXPECT_GT(ig / f.groupedFloor, 0.975);
     EXPECT_LT(ig / f.groupedFloor, 1.03);
     EXPECT_GT(ig / expected, 0.975);
@@ -466,7 +474,9 @@ TEST(CausticFlux, BrilliantFloorIntegralKeepsTheFlux) {
             hits += !grid.empty();
         }
         EXPECT_GT(hits, 1500u);
-        EXPECT_EQ(mismatches, 0u); // 1 before contains2d measured its tolerance to the edge
+        // Points within the boundary test's tolerance band of an edge are where a grid built on
+        // a wrong tolerance would disagree.
+        EXPECT_EQ(mismatches, 0u);
     }
     // Traced boundaries (with concave gaps and sliver sectors) against the winding number of
     // their own outline, at random points of their boxes away from the outline.
