@@ -89,6 +89,15 @@ Image renderPixels(int width, int height, const PixelLoopOptions& opt, const Ren
     return img;
 }
 
+void setPassCounts(RenderStats& stats, int width, int height, uint32_t spp, uint64_t rays,
+                   double seconds, int64_t maxDepth) {
+    stats.set("counts", "samples", int64_t(uint64_t(width) * uint64_t(height) * spp), "samples");
+    stats.set("counts", "spp", int64_t(spp), "");
+    stats.set("counts", "rays", int64_t(rays), "rays");
+    stats.set("counts", "rays_per_s", seconds > 0 ? double(rays) / seconds : 0.0, "rays/s");
+    stats.set("counts", "max_depth", maxDepth, "");
+}
+
 Ray generateCameraRay(const Scene& scene, int x, int y, Rng& rng) {
     float fx = float(x) + rng.uniform();
     float fy = float(y) + rng.uniform();

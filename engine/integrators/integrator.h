@@ -82,6 +82,11 @@ using PixelFunction = std::function<void(int x, int y, PixelSink& sink)>;
 Image renderPixels(int width, int height, const PixelLoopOptions& options,
                    const RenderControl& control, RenderStats& stats, const PixelFunction& fn);
 
+// The render pass's "counts" (samples, spp, rays, rays per second of `seconds`, max_depth), as
+// every integrator reports them.
+void setPassCounts(RenderStats& stats, int width, int height, uint32_t spp, uint64_t rays,
+                   double seconds, int64_t maxDepth);
+
 // Sampler for the pixel sample (x, y, s): deterministic for any thread count.
 inline Rng pixelRng(uint64_t seed, int width, int x, int y, uint32_t sample) {
     return Rng(seed, uint64_t(y) * uint64_t(width) + uint64_t(x), sample);

@@ -176,11 +176,7 @@ RenderResult PathTracer::render(const Scene& scene, const SceneDesc& desc,
     double dt = nowSeconds() - t0;
     uint64_t rays = scene.rayCount() - rays0;
     stats.set("phases", "render_s", dt, "s");
-    stats.set("counts", "samples", int64_t(uint64_t(W) * uint64_t(H) * st.spp), "samples");
-    stats.set("counts", "spp", int64_t(st.spp), "");
-    stats.set("counts", "rays", int64_t(rays), "rays");
-    stats.set("counts", "rays_per_s", dt > 0 ? double(rays) / dt : 0.0, "rays/s");
-    stats.set("counts", "max_depth", int64_t(st.maxDepth), "");
+    setPassCounts(stats, W, H, st.spp, rays, dt, st.maxDepth);
     return result;
 }
 

@@ -342,11 +342,7 @@ Image PhotonMapIntegrator::renderPass(const Scene& scene, const SceneDesc& desc,
     stats.set("photons", "mean_radius", all.queries ? all.radius / double(all.queries) : 0.0, "");
     stats.set("photons", "nearest", int64_t(ps.nearest), "photons");
     stats.set("photons", "kernel", std::string(toString(ps.kernel)));
-    stats.set("counts", "samples", int64_t(uint64_t(W) * uint64_t(H) * spp), "samples");
-    stats.set("counts", "spp", int64_t(spp), "");
-    stats.set("counts", "rays", int64_t(rays), "rays");
-    stats.set("counts", "rays_per_s", dt > 0 ? double(rays) / dt : 0.0, "rays/s");
-    stats.set("counts", "max_depth", int64_t(rs.maxDepth), "");
+    setPassCounts(stats, W, H, spp, rays, dt, rs.maxDepth);
     return image;
 }
 
