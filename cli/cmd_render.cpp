@@ -3,6 +3,7 @@
 // DIR/NAME.{exr,png,stats.json,stats.md}, with a live progress bar on a terminal and Ctrl-C to
 // cancel.
 #include "cli/commands.h"
+#include "core/files.h"
 #include "engine/render.h"
 #include "sceneformat/parser.h"
 #include "engine/memory_estimate.h"
@@ -85,15 +86,6 @@ private:
 
 void printErrors(const std::vector<SceneError>& errors) {
     for (const SceneError& e : errors) std::fprintf(stderr, "%s\n", e.format().c_str());
-}
-
-std::string safeName(const std::string& name, const std::string& fallback) {
-    std::string out;
-    for (char c : name)
-        out += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.')
-                   ? c
-                   : '_';
-    return out.empty() ? fallback : out;
 }
 
 int renderOne(SceneDesc desc, const RenderArgs& a, const std::string& name) {
@@ -185,7 +177,7 @@ int runRender(const RenderArgs& a) {
             status = 2;
         else
             for (const CatalogItem& item : r.items) {
-                status = renderOne(item.scene, a, safeName(item.name, stem));
+                status = renderOne(item.scene, a, safeFileName(item.name, stem));
                 if (status != 0) break;
             }
     } else {
@@ -194,7 +186,7 @@ int runRender(const RenderArgs& a) {
         if (!r.ok())
             status = 2;
         else
-            status = renderOne(*r.scene, a, safeName(r.scene->name, stem));
+            status = renderOne(*r.scene, a, safeFileName(r.scene->name, stem));
     }
     std::signal(SIGINT, previous);
     return status;

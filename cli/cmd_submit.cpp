@@ -2,6 +2,7 @@
 // the mesh files it references to a job server, optionally follows it with a progress bar and
 // downloads the EXR, PNG and statistics.
 #include "cli/commands.h"
+#include "core/files.h"
 #include "sceneformat/parser.h"
 
 #include <httplib.h>
@@ -9,7 +10,6 @@
 
 #include <unistd.h>
 
-#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -19,7 +19,6 @@
 #include <random>
 #include <regex>
 #include <set>
-#include <sstream>
 #include <thread>
 
 namespace fs = std::filesystem;
@@ -39,15 +38,6 @@ struct SubmitArgs {
     bool quiet = false;
     double timeout = 0; // seconds to wait; 0 = forever
 };
-
-bool readText(const std::string& path, std::string& out) {
-    std::ifstream f(path, std::ios::binary);
-    if (!f) return false;
-    std::ostringstream os;
-    os << f.rdbuf();
-    out = os.str();
-    return true;
-}
 
 void printServerErrors(const std::string& body) {
     json j = json::parse(body, nullptr, false);
@@ -125,19 +115,9 @@ bool download(Api& api, const std::string& path, const fs::path& out) {
     return bool(f);
 }
 
-// A job name as a file name: the server's names are not trusted to stay inside -o DIR.
-std::string fileSafe(const std::string& name) {
-    std::string out;
-    for (char c : name)
-        out += (std::isalnum((unsigned char)c) || c == '-' || c == '_' || c == '=' || c == '.')
-                   ? c
-                   : '_';
-    while (!out.empty() && out.front() == '.') out.erase(out.begin());
-    return out.empty() ? "job" : out;
-}
-
 bool downloadJob(Api& api, const std::string& id, const std::string& rawName, const fs::path& dir) {
-    const std::string name = fileSafe(rawName);
+    // The server's names are not trusted to stay inside -o DIR.
+    const std::string name = safeFileName(rawName, "job");
     std::string base = "/v1/jobs/" + id;
     bool ok = download(api, base + "/image.exr", dir / (name + ".exr"));
     ok &= download(api, base + "/preview.png", dir / (name + ".png"));
@@ -148,7 +128,7 @@ bool downloadJob(Api& api, const std::string& id, const std::string& rawName, co
 
 int submit(const SubmitArgs& a) {
     std::string text;
-    if (!readText(a.file, text)) {
+    if (!readFile(a.file, text)) {
         std::fprintf(stderr, "gpm submit: cannot read %s\n", a.file.c_str());
         return 2;
     }
@@ -186,7 +166,7 @@ int submit(const SubmitArgs& a) {
     items.push_back({"priority", std::to_string(a.priority), "", ""});
     for (auto& f : files) {
         std::string content;
-        if (!readText((dir / f).string(), content)) {
+        if (!readFile((dir / f).string(), content)) {
             std::fprintf(stderr, "gpm submit: cannot read %s\n", (dir / f).string().c_str());
             return 2;
         }
@@ -285,7 +265,8 @@ int submit(const SubmitArgs& a) {
             for (auto& it : last["items"])
                 if (it.value("state", std::string()) == "succeeded")
                     if (!downloadJob(api, it["id"], it["name"], out)) status = 1;
-            std::string cname = fileSafe(last.value("name", std::string("catalog")));
+            std::string cname =
+                safeFileName(last.value("name", std::string("catalog")), "catalog");
             if (!download(api, route + "/" + id + "/contact.png", out / (cname + ".contact.png")))
                 status = 1;
             if (!download(api, route + "/" + id + "?format=md", out / (cname + ".stats.md")))

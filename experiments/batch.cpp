@@ -6,7 +6,6 @@
 #include "engine/render.h"
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -24,15 +23,6 @@ void applyScale(SceneDesc& s, double f) {
     };
     s.render.photons.caustic = ph(s.render.photons.caustic);
     s.render.photons.global = ph(s.render.photons.global);
-}
-
-std::string safeItemName(const std::string& name, const std::string& fallback) {
-    std::string out;
-    for (char c : name)
-        out += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.')
-                   ? c
-                   : '_';
-    return out.empty() ? fallback : out;
 }
 
 BatchResult renderBatchItem(const BatchItem& item,

@@ -2,6 +2,7 @@
 // scene down for quick runs, and rendering one item to disk unless its outputs are complete.
 #pragma once
 
+#include "core/files.h"
 #include "core/image.h"
 #include "core/stats.h"
 #include "scenedesc/scene_desc.h"
@@ -16,8 +17,11 @@ namespace gpm {
 // a disabled global map stays disabled), so photons per pixel stay about the same. f = 1: no-op.
 void applyScale(SceneDesc& scene, double f);
 
-// Filesystem-safe item name: letters, digits, - _ . kept, the rest '_'; fallback when empty.
-std::string safeItemName(const std::string& name, const std::string& fallback);
+// Filesystem-safe item name (core/files.h's safeFileName, kept under this name for the batch
+// commands).
+inline std::string safeItemName(const std::string& name, const std::string& fallback) {
+    return safeFileName(name, fallback);
+}
 
 struct BatchItem {
     SceneDesc scene;

@@ -3,6 +3,7 @@
 // runs once per process on a loopback ephemeral port and each input is sent on a new connection.
 // "{job}" and "{cat}" in the input become the ids of a finished job and catalog made at start-up,
 // so the per-job and per-catalog routes are reached.
+#include "core/files.h"
 #include "fuzz/fuzz_util.h"
 #include "jobs/artifacts.h"
 #include "server/api_server.h"
@@ -135,7 +136,7 @@ std::string sendRequest(int port, const std::string& request) {
 
 std::string fixtureText(const char* name) {
     std::string s;
-    jobs::readFile((std::filesystem::path(GPM_FUZZ_FIXTURE) / name).string(), s);
+    gpm::readFile((std::filesystem::path(GPM_FUZZ_FIXTURE) / name).string(), s);
     return s;
 }
 

@@ -6,7 +6,6 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
@@ -31,15 +30,6 @@ void writeFileAtomic(const std::string& path, const std::string& content) {
     ::fsync(fd);
     ::close(fd);
     fs::rename(tmp, path);
-}
-
-bool readFile(const std::string& path, std::string& out) {
-    std::ifstream f(path, std::ios::binary);
-    if (!f) return false;
-    std::ostringstream os;
-    os << f.rdbuf();
-    out = os.str();
-    return true;
 }
 
 void appendLine(const std::string& path, const std::string& line) {

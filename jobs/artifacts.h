@@ -16,8 +16,6 @@ inline constexpr const char* kInputDir = "input";
 
 // Writes `content` to PATH.tmp, fsyncs it and renames it over PATH (readers never see half a file).
 void writeFileAtomic(const std::string& path, const std::string& content);
-// Whole file, or "" and false when missing.
-bool readFile(const std::string& path, std::string& out);
 // Appends one line to a log file (opened per call: the log survives any crash up to that line).
 void appendLine(const std::string& path, const std::string& line);
 

@@ -1,6 +1,7 @@
 // Worker threads, the time-limit and progress monitor, and one job's run from claim to outputs.
 #include "jobs/job_queue.h"
 
+#include "core/files.h"
 #include "jobs/artifacts.h"
 
 #include <spdlog/spdlog.h>

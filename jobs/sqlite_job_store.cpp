@@ -2,6 +2,7 @@
 // accepted (202) job survives a crash of the process or the machine.
 #include "jobs/sqlite_job_store.h"
 
+#include "core/files.h"
 #include "jobs/artifacts.h"
 
 #include <sqlite3.h>

@@ -1,5 +1,6 @@
 // Catalog files: a base scene plus a matrix of overrides, expanded into validated items. Errors
 // caused by an override are reported at the override in the catalog file.
+#include "core/files.h"
 #include "sceneformat/paths.h"
 #include "sceneformat/scene_parse.h"
 
@@ -216,7 +217,7 @@ CatalogParseResult parseCatalogText(const std::string& text, const std::string& 
         auto resolved = resolveScenePath(baseWritten, baseDir, options.allowedPaths, why);
         if (!resolved) {
             rd.error(baseNode, "base", why);
-        } else if (!readTextFile(*resolved, baseText)) {
+        } else if (!readFile(*resolved, baseText)) {
             rd.error(baseNode, "base", "base scene not found: " + baseWritten);
         } else {
             basePath = *resolved;
@@ -377,7 +378,7 @@ CatalogParseResult parseCatalogText(const std::string& text, const std::string& 
 
 CatalogParseResult parseCatalogFile(const std::string& path, const ParseOptions& options) {
     std::string text;
-    if (!readTextFile(path, text)) {
+    if (!readFile(path, text)) {
         CatalogParseResult res;
         SceneError e;
         e.file = path;
@@ -391,7 +392,7 @@ CatalogParseResult parseCatalogFile(const std::string& path, const ParseOptions&
 
 bool isCatalogFile(const std::string& path) {
     std::string text;
-    if (!readTextFile(path, text)) return false;
+    if (!readFile(path, text)) return false;
     try {
         YAML::Node root = YAML::Load(text);
         return root.IsMap() && Reader::get(root, "catalog").IsDefined();

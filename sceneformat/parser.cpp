@@ -1,5 +1,6 @@
 // Scene files to SceneDesc: top level, render, camera, materials and lights (objects are in
 // parser_objects.cpp), with every key checked and every error located.
+#include "core/files.h"
 #include "sceneformat/ior_presets.h"
 #include "sceneformat/scene_parse.h"
 
@@ -8,22 +9,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 namespace gpm {
 namespace detail {
-
-bool readTextFile(const std::string& path, std::string& text) {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec)) return false;
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return false;
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    text = ss.str();
-    return true;
-}
 
 bool loadYaml(const std::string& text, Reader& rd, YAML::Node& out) {
     try {
@@ -557,7 +545,7 @@ SceneParseResult parseSceneText(const std::string& text, const std::string& virt
 
 SceneParseResult parseSceneFile(const std::string& path, const ParseOptions& options) {
     std::string text;
-    if (!readTextFile(path, text)) {
+    if (!readFile(path, text)) {
         SceneParseResult res;
         SceneError e;
         e.file = path;

@@ -9,8 +9,6 @@ namespace gpm::detail {
 
 // Loads YAML text; a syntax error is recorded (with its location) and false returned.
 bool loadYaml(const std::string& text, Reader& rd, YAML::Node& out);
-// Reads a whole file into `text`; false when it cannot be read.
-bool readTextFile(const std::string& path, std::string& text);
 
 // Validates a scene tree and fills `scene` (returns false when there were errors).
 bool buildScene(const YAML::Node& root, Reader& rd, const std::string& baseDir,

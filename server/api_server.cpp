@@ -3,6 +3,7 @@
 // (httplib's exception handler turns a stray exception into a 500 of the same shape).
 #include "server/api_server.h"
 
+#include "core/files.h"
 #include "jobs/artifacts.h"
 #include "server/contact_sheet.h"
 #include "server/stats_table.h"
@@ -830,7 +831,7 @@ void ApiServer::Impl::getContactSheet(const httplib::Request& req, httplib::Resp
     if (!fs::exists(sheet)) {
         std::vector<std::string> previews, names;
         std::string text;
-        if (!jobs::readFile((sheet.parent_path() / "captions.json").string(), text))
+        if (!readFile((sheet.parent_path() / "captions.json").string(), text))
             store->getArtifact("catalogs/" + cat->id + "/captions.json", text);
         json captions = json::parse(text, nullptr, false); // none (older catalogs): names only
         for (auto& j : items) {

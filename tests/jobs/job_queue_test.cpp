@@ -1,4 +1,5 @@
 // The queue with a fake render: bounded concurrency, priority order, cancel, time limit, shutdown.
+#include "core/files.h"
 #include "jobs/artifacts.h"
 #include "jobs/job_queue.h"
 #include "jobs/sqlite_job_store.h"
@@ -51,7 +52,7 @@ TEST(JobQueue, RunsAJobAndWritesItsOutputs) {
     for (const char* f : {kExrFile, kPreviewFile, kStatsJsonFile, kStatsMdFile, kLogFile})
         EXPECT_TRUE(fs::exists(jd / f)) << f;
     std::string log;
-    readFile((jd / kLogFile).string(), log);
+    gpm::readFile((jd / kLogFile).string(), log);
     EXPECT_NE(log.find("fake render of"), std::string::npos) << log;
     EXPECT_EQ(queue.metrics().rendersSucceeded, 1);
 }
@@ -113,7 +114,7 @@ TEST(JobQueue, CancelRunningWithinASecondKeepsItsLog) {
     double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("[ metric ] cancel took %.3f s (the job sleeps 30 s)\n", dt);
     std::string log;
-    ASSERT_TRUE(readFile((fs::path(store.jobDir(id)) / kLogFile).string(), log));
+    ASSERT_TRUE(gpm::readFile((fs::path(store.jobDir(id)) / kLogFile).string(), log));
     EXPECT_NE(log.find("fake render of"), std::string::npos);
     EXPECT_NE(log.find("canceled"), std::string::npos);
     EXPECT_FALSE(fs::exists(fs::path(store.jobDir(id)) / kExrFile));

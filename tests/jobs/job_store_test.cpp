@@ -1,4 +1,5 @@
 // The SQLite job store: persistence across reopen, idempotency, claim order, recovery, catalogs.
+#include "core/files.h"
 #include "jobs/artifacts.h"
 #include "jobs/sqlite_job_store.h"
 #include "tests/temp_dir.h"
@@ -197,7 +198,7 @@ TEST(Artifacts, AtomicWriteLeavesNoTemporary) {
     auto p = (dir.path / "sub" / "f.txt").string();
     writeFileAtomic(p, "hello");
     std::string s;
-    ASSERT_TRUE(readFile(p, s));
+    ASSERT_TRUE(gpm::readFile(p, s));
     EXPECT_EQ(s, "hello");
     EXPECT_FALSE(fs::exists(p + ".tmp"));
 }
