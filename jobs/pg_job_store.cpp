@@ -2,10 +2,10 @@
 // times from the database clock so hosts with skewed clocks agree on lease expiry.
 #include "jobs/pg_job_store.h"
 
+#include "jobs/pg_statement.h"
+
 #include <libpq-fe.h>
 
-#include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <regex>
 #include <stdexcept>
@@ -15,6 +15,13 @@ namespace fs = std::filesystem;
 namespace gpm::jobs {
 
 namespace {
+
+using pg::Conn;
+using pg::Params;
+using pg::Result;
+using pg::run;
+using pg::runPlain;
+using pg::Tx;
 
 // The database's clock in unix seconds.
 constexpr const char* kNow = "extract(epoch from clock_timestamp())::float8";
@@ -56,147 +63,6 @@ const char* kJobColumns =
     "seq, id, name, priority, state, phase, fraction, created_at, started_at, finished_at, "
     "attempts, error, scene_text, files, base_dir, idempotency_key, catalog_id, render_seconds, "
     "rays, time_limit, lease_owner, lease_token, lease_expires";
-
-std::string num(double v) {
-    char buf[40];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    return buf;
-}
-
-// Text PostgreSQL refuses: NUL bytes and invalid UTF-8 (replaced, like the JSON replies do).
-std::string pgText(const std::string& s) {
-    std::string out;
-    out.reserve(s.size());
-    size_t i = 0;
-    while (i < s.size()) {
-        unsigned char c = s[i];
-        size_t n = c < 0x80 ? 1 : (c >> 5) == 6 ? 2 : (c >> 4) == 14 ? 3 : (c >> 3) == 30 ? 4 : 0;
-        bool ok = n > 0 && i + n <= s.size() && c != 0;
-        for (size_t k = 1; ok && k < n; ++k) ok = (static_cast<unsigned char>(s[i + k]) >> 6) == 2;
-        if (ok) {
-            out.append(s, i, n);
-            i += n;
-        } else {
-            out += "\xEF\xBF\xBD";
-            ++i;
-        }
-    }
-    return out;
-}
-
-// One statement's parameters: text values (or NULL), optionally one binary (bytea) value.
-struct Params {
-    std::vector<std::string> values;
-    std::vector<bool> isNull, isBinary;
-    Params& text(const std::string& s) {
-        values.push_back(pgText(s));
-        isNull.push_back(false);
-        isBinary.push_back(false);
-        return *this;
-    }
-    Params& nullable(const std::string& s) {
-        text(s);
-        isNull.back() = s.empty();
-        return *this;
-    }
-    Params& real(double v) { return text(num(v)); }
-    Params& integer(int64_t v) { return text(std::to_string(v)); }
-    Params& bytes(const std::string& s) {
-        values.push_back(s);
-        isNull.push_back(false);
-        isBinary.push_back(true);
-        return *this;
-    }
-};
-
-class Result {
-public:
-    explicit Result(PGresult* r) : m_r(r) {}
-    ~Result() { PQclear(m_r); }
-    Result(const Result&) = delete;
-    Result(Result&& o) noexcept : m_r(o.m_r) { o.m_r = nullptr; }
-    int rows() const { return PQntuples(m_r); }
-    int affected() const { return std::atoi(PQcmdTuples(m_r)); }
-    std::string text(int row, int col) const {
-        return std::string(PQgetvalue(m_r, row, col), size_t(PQgetlength(m_r, row, col)));
-    }
-    double real(int row, int col) const { return std::strtod(PQgetvalue(m_r, row, col), nullptr); }
-    int64_t integer(int row, int col) const {
-        return std::strtoll(PQgetvalue(m_r, row, col), nullptr, 10);
-    }
-    bool boolean(int row, int col) const { return PQgetvalue(m_r, row, col)[0] == 't'; }
-
-private:
-    PGresult* m_r;
-};
-
-Result run(PGconn* c, const std::string& sql, const Params& p = {}, bool binaryResult = false) {
-    std::vector<const char*> values;
-    std::vector<int> lengths, formats;
-    for (size_t i = 0; i < p.values.size(); ++i) {
-        values.push_back(p.isNull[i] ? nullptr : p.values[i].data());
-        lengths.push_back(int(p.values[i].size()));
-        formats.push_back(p.isBinary[i] ? 1 : 0);
-    }
-    PGresult* r = PQexecParams(c, sql.c_str(), int(values.size()), nullptr, values.data(),
-                               lengths.data(), formats.data(), binaryResult ? 1 : 0);
-    ExecStatusType st = PQresultStatus(r);
-    if (st != PGRES_COMMAND_OK && st != PGRES_TUPLES_OK) {
-        std::string msg = r ? PQresultErrorMessage(r) : PQerrorMessage(c);
-        PQclear(r);
-        while (!msg.empty() && (msg.back() == '\n' || msg.back() == ' ')) msg.pop_back();
-        throw std::runtime_error("postgresql: " + msg);
-    }
-    return Result(r);
-}
-
-void runPlain(PGconn* c, const char* sql) {
-    PGresult* r = PQexec(c, sql);
-    ExecStatusType st = PQresultStatus(r);
-    if (st != PGRES_COMMAND_OK && st != PGRES_TUPLES_OK) {
-        std::string msg = PQresultErrorMessage(r);
-        PQclear(r);
-        throw std::runtime_error("postgresql: " + msg);
-    }
-    PQclear(r);
-}
-
-// Rolls back unless committed.
-class Tx {
-public:
-    explicit Tx(PGconn* c) : m_c(c) { runPlain(c, "BEGIN"); }
-    ~Tx() {
-        if (!m_done) PQclear(PQexec(m_c, "ROLLBACK"));
-    }
-    void commit() {
-        runPlain(m_c, "COMMIT");
-        m_done = true;
-    }
-
-private:
-    PGconn* m_c;
-    bool m_done = false;
-};
-
-PGconn* connect(const std::string& url) {
-    PGconn* c = PQconnectdb(url.c_str());
-    if (PQstatus(c) != CONNECTION_OK) {
-        std::string msg = PQerrorMessage(c);
-        PQfinish(c);
-        while (!msg.empty() && msg.back() == '\n') msg.pop_back();
-        throw std::runtime_error("cannot connect to the job store: " + msg);
-    }
-    // Notices (e.g. "relation already exists") are not errors for us.
-    PQsetNoticeProcessor(
-        c, [](void*, const char*) {}, nullptr);
-    return c;
-}
-
-struct Conn {
-    PGconn* c;
-    explicit Conn(const std::string& url) : c(connect(url)) {}
-    ~Conn() { PQfinish(c); }
-};
 
 int versionOf(PGconn* c) {
     runPlain(c, "CREATE TABLE IF NOT EXISTS gpm_migrations (version INTEGER PRIMARY KEY,"
@@ -307,7 +173,7 @@ PgJobStore::PgJobStore(const std::string& url, const std::string& dataDir)
     : JobStore(dataDir), m_url(url), m_description(redact(url)) {
     fs::create_directories(fs::path(m_dataDir) / "jobs");
     fs::create_directories(fs::path(m_dataDir) / "catalogs");
-    m_conn = connect(url);
+    m_conn = pg::connect(url);
     int v = versionOf(m_conn);
     if (v != latestSchemaVersion()) {
         PQfinish(m_conn);
