@@ -4,6 +4,7 @@
 #include "sceneformat/paths.h"
 #include "sceneformat/scene_parse.h"
 
+#include <cctype>
 #include <filesystem>
 #include <set>
 
@@ -14,6 +15,7 @@ using namespace detail;
 namespace {
 
 constexpr size_t kMaxItems = 10000;
+constexpr size_t kMaxNameLength = 160;
 
 struct Override {
     std::string key;                // as written: "stone.cut"
@@ -140,6 +142,7 @@ bool applyOverride(YAML::Node root, const std::vector<std::string>& segs, const 
     return true;
 }
 
+// Letters, digits and . _ = - kept, runs of anything else one '-', no leading dot (never hidden).
 std::string sanitize(const std::string& s) {
     std::string out;
     for (char c : s) {
@@ -151,8 +154,22 @@ std::string sanitize(const std::string& s) {
     for (char c : out)
         if (!(c == '-' && !r.empty() && r.back() == '-')) r += c;
     while (!r.empty() && r.back() == '-') r.pop_back();
-    while (!r.empty() && r.front() == '-') r.erase(r.begin());
+    while (!r.empty() && (r.front() == '-' || r.front() == '.')) r.erase(r.begin());
     return r;
+}
+
+// Gives later duplicates "-2", "-3", ... (in expansion order, skipping any name another item has
+// by itself), so every item's files have their own name and a catalog read again is named alike.
+void makeNamesUnique(std::vector<CatalogItem>& items) {
+    std::set<std::string> natural, taken;
+    for (const CatalogItem& item : items) natural.insert(item.name);
+    for (CatalogItem& item : items) {
+        std::string name = item.name;
+        for (int n = 2; taken.count(name) || (name != item.name && natural.count(name)); ++n)
+            name = item.name + "-" + std::to_string(n);
+        taken.insert(name);
+        item.name = item.scene.name = name;
+    }
 }
 
 // Same source parameters and transform give the same world-space mesh.
@@ -186,6 +203,16 @@ bool underPath(const std::string& path, const std::string& prefix) {
 }
 
 } // namespace
+
+std::string catalogValueName(const std::string& key, const std::string& value) {
+    std::string word = sanitize(value);
+    const bool isBool = word == "true" || word == "false" || word == "yes" || word == "no" ||
+                        word == "on" || word == "off";
+    if (!word.empty() && std::isalpha(static_cast<unsigned char>(word[0])) && !isBool) return word;
+    // A number or a flag says nothing alone: the key's last part names it ("spp=16").
+    std::string leaf = sanitize(key.substr(key.rfind('.') + 1));
+    return word.empty() ? leaf : leaf + "=" + word;
+}
 
 CatalogParseResult parseCatalogText(const std::string& text, const std::string& virtualName,
                                     const std::string& baseDir, const ParseOptions& options) {
@@ -301,7 +328,6 @@ CatalogParseResult parseCatalogText(const std::string& text, const std::string& 
         // Re-read the base for each item (YAML::Clone drops the marks that locate errors).
         YAML::Node tree = YAML::Load(baseText);
         CatalogItem ci;
-        ci.name = res.name;
         struct Reloc {
             std::string prefix, key;
             YAML::Node at;
@@ -323,9 +349,13 @@ CatalogParseResult parseCatalogText(const std::string& text, const std::string& 
         for (size_t k = 0; k < mx.size(); ++k) {
             const YAML::Node& value = mx[k]->values[idx[k]];
             apply(*mx[k], value);
-            ci.name += "_" + mx[k]->key + "=" + sanitize(flowText(value));
+            ci.matrix.push_back({mx[k]->key, flowText(value)});
+            ci.name += (ci.name.empty() ? "" : "-") + catalogValueName(mx[k]->key, flowText(value));
         }
-        ci.name = sanitize(ci.name);
+        // Without a matrix the one item is the catalog; long names are cut (file names have a
+        // limit) and made unique below.
+        if (ci.name.empty()) ci.name = sanitize(res.name);
+        if (ci.name.size() > kMaxNameLength) ci.name = sanitize(ci.name.substr(0, kMaxNameLength));
         if (!applied) break;
         std::vector<SceneError> errs;
         Reader ird(baseDisplay, errs);
@@ -372,6 +402,7 @@ CatalogParseResult parseCatalogText(const std::string& text, const std::string& 
             return key(a) < key(b);
         });
     if (res.hasErrors()) res.items.clear();
+    makeNamesUnique(res.items);
     shareMeshes(res.items);
     return res;
 }

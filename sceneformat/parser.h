@@ -29,8 +29,8 @@ struct ParseOptions {
 };
 
 struct SceneParseResult {
-    std::optional<SceneDesc> scene;   // set when there were no errors
-    std::vector<SceneError> errors;   // errors and warnings, in file order
+    std::optional<SceneDesc> scene; // set when there were no errors
+    std::vector<SceneError> errors; // errors and warnings, in file order
     bool ok() const { return scene.has_value(); }
 };
 
@@ -41,13 +41,16 @@ SceneParseResult parseSceneText(const std::string& text, const std::string& virt
                                 const std::string& baseDir, const ParseOptions& options = {});
 
 struct CatalogItem {
-    std::string name;                 // catalog name + override values, filesystem-safe
-    std::vector<std::pair<std::string, std::string>> overrides;  // key path, value as YAML
+    // The matrix values joined by '-' ("brilliant-diamond", "spp=16"; the catalog's name without a
+    // matrix): file-safe, unique in the catalog, the same every time the catalog is read.
+    std::string name;
+    std::vector<std::pair<std::string, std::string>> overrides; // key path, value as YAML
+    std::vector<std::pair<std::string, std::string>> matrix;    // the matrix's share of those
     SceneDesc scene;
 };
 struct CatalogParseResult {
     std::string name;
-    std::vector<CatalogItem> items;   // all validated; empty when there were errors
+    std::vector<CatalogItem> items; // all validated; empty when there were errors
     std::vector<SceneError> errors;
     bool ok() const { return errors.empty() || !hasErrors(); }
     bool hasErrors() const {
@@ -56,6 +59,10 @@ struct CatalogParseResult {
         return false;
     }
 };
+
+// The part of an item's name one matrix value gives: the value ("brilliant"), or for a number or
+// a flag the key's last part with it ("pavilion_angle=40.75"); only - _ . = and alphanumerics.
+std::string catalogValueName(const std::string& key, const std::string& value);
 
 // True when the file's top level has a `catalog:` key.
 bool isCatalogFile(const std::string& path);

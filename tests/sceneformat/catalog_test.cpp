@@ -40,9 +40,12 @@ TEST(Catalog, DemoCatalogExpandsToSixValidatedItems) {
     for (auto& e : r.errors) ADD_FAILURE() << e.format();
     ASSERT_EQ(r.items.size(), 6u);
     EXPECT_EQ(r.name, "cut-study");
-    EXPECT_EQ(r.items[0].name, "cut-study_stone.cut=brilliant_stone.material=diamond");
-    EXPECT_EQ(r.items[1].name, "cut-study_stone.cut=brilliant_stone.material=cubic_zirconia");
-    EXPECT_EQ(r.items[5].name, "cut-study_stone.cut=pear_stone.material=cubic_zirconia");
+    EXPECT_EQ(r.items[0].name, "brilliant-diamond");
+    EXPECT_EQ(r.items[1].name, "brilliant-cubic_zirconia");
+    EXPECT_EQ(r.items[5].name, "pear-cubic_zirconia");
+    EXPECT_EQ(r.items[5].matrix, (std::vector<std::pair<std::string, std::string>>{
+                                     {"stone.cut", "pear"}, {"stone.material", "cubic_zirconia"}}));
+    EXPECT_EQ(r.items[5].overrides.size(), 3u); // render.spp from `set` too
     for (const CatalogItem& item : r.items) {
         EXPECT_EQ(item.scene.render.width, 320u);
         EXPECT_EQ(item.scene.render.spp, 16u);
@@ -82,11 +85,46 @@ set: {camera.fov: 25, stone.proportions.table: 0.6, render.photons.caustic: 5000
         EXPECT_EQ(item.scene.render.width, 64u); // untouched base values stay
         EXPECT_EQ(item.overrides.size(), 5u);
     }
-    // Names carry the matrix values only, filesystem-safe.
-    EXPECT_EQ(r.items[2].name, "study_render.spp=1_materials.diamond.ior=cauchy-2.4-0.01");
+    // Names carry the matrix values only (a number with its key's last part), filesystem-safe.
+    EXPECT_EQ(r.items[1].name, "spp=1-ior=2.0");
+    EXPECT_EQ(r.items[2].name, "spp=1-cauchy-2.4-0.01");
+    EXPECT_EQ(r.items[3].name, "spp=2-diamond");
     for (auto& item : r.items)
         for (char c : item.name)
             EXPECT_TRUE(std::isalnum((unsigned char)c) || std::strchr("._=-", c)) << item.name;
+}
+
+// A repeated value makes the same name twice: the later item gets "-2", "-3", ... in expansion
+// order, skipping a name another item has by itself (the material "a-2" here); reading the
+// catalog again names every item the same.
+TEST(Catalog, ItemNamesAreUniqueAndStable) {
+    TempDir t("catalog_test");
+    std::string base = kBase;
+    base.replace(base.find("  cz:"), 0,
+                 "  a: {type: dielectric, ior: 1.5}\n  a-2: {type: matte}\n");
+    t.write("base.yaml", base);
+    const std::string text = "catalog: names\nbase: base.yaml\nmatrix:\n"
+                             "  stone.material: [a, a, a-2, a]\n";
+    CatalogParseResult r = parseCatalogText(text, "cat.yaml", t.path.string());
+    for (auto& e : r.errors) ADD_FAILURE() << e.format();
+    std::vector<std::string> names;
+    for (auto& item : r.items) names.push_back(item.name);
+    EXPECT_EQ(names, (std::vector<std::string>{"a", "a-3", "a-2", "a-4"}));
+    for (auto& item : r.items) EXPECT_EQ(item.scene.name, item.name);
+    CatalogParseResult again = parseCatalogText(text, "cat.yaml", t.path.string());
+    ASSERT_EQ(again.items.size(), names.size());
+    for (size_t i = 0; i < names.size(); ++i) EXPECT_EQ(again.items[i].name, names[i]);
+}
+
+TEST(Catalog, ValueNamesSayWhatANumberIs) {
+    EXPECT_EQ(catalogValueName("stone.cut", "brilliant"), "brilliant");
+    EXPECT_EQ(catalogValueName("stone.proportions.pavilion_angle", "40.75"),
+              "pavilion_angle=40.75");
+    EXPECT_EQ(catalogValueName("aov.caustic", "true"), "caustic=true");
+    EXPECT_EQ(catalogValueName("camera.from", "[0, 1, 3]"), "from=0-1-3");
+    EXPECT_EQ(catalogValueName("materials.a.ior", "{cauchy: [2.4, 0.01]}"), "cauchy-2.4-0.01");
+    EXPECT_EQ(catalogValueName("lights.x.name", "a b"), "a-b");
+    EXPECT_EQ(catalogValueName("lights.x.name", "..x"), "x"); // never a hidden file
 }
 
 TEST(Catalog, OverrideErrorsAreLocatedAtTheOverride) {
