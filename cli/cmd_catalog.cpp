@@ -1,12 +1,14 @@
 // `gpm catalog CATALOG -o DIR [--server URL] [--threads N] [--spp N] [--scale F] [--allow-paths
-// DIR] [--force]`: validates every item, renders each (resumable: complete items are skipped),
-// then writes a captioned contact sheet and one stats table (Markdown + CSV) for the catalog.
+// DIR] [--force] [--form summary|long]`: validates every item, renders each (resumable: complete
+// items are skipped), then writes a captioned contact sheet and the catalog's stats table
+// (CATALOG.table.md, .csv, .json).
 #include "cli/commands.h"
-#include "experiments/batch.h"
-#include "experiments/contact_sheet.h"
-#include "experiments/run_check.h"
-#include "experiments/table.h"
+#include "core/files.h"
 #include "engine/output/output.h"
+#include "experiments/batch.h"
+#include "experiments/catalog_contact_sheet.h"
+#include "experiments/run_check.h"
+#include "experiments/stats_table.h"
 #include "sceneformat/parser.h"
 
 #include <atomic>
@@ -38,58 +40,13 @@ struct CatalogArgs {
     double scale = 1.0;
     bool force = false;
     std::vector<std::string> allowPaths;
+    std::string form = "summary";
 };
-
-std::string overridesText(const CatalogItem& item) {
-    std::string s;
-    for (auto& [k, v] : item.overrides) s += (s.empty() ? "" : "; ") + k + "=" + v;
-    return s;
-}
-
-std::string num(const RenderStats& st, const char* section, const char* key, int digits = 4) {
-    const RenderStats::Entry* e = st.find(section, key);
-    if (!e) return "-";
-    if (auto d = std::get_if<double>(&e->value)) return fmtNumber(*d, digits);
-    if (auto i = std::get_if<int64_t>(&e->value)) return std::to_string(*i);
-    if (auto s = std::get_if<std::string>(&e->value)) return *s;
-    return "-";
-}
-
-ResultTable statsTable(const std::vector<CatalogItem>& items, const std::vector<std::string>& names,
-                       const std::vector<std::optional<RenderStats>>& stats) {
-    ResultTable t;
-    t.headers = {"name",          "integrator",     "overrides", "photon pass s", "cluster s",
-                 "merge s",       "render s",       "total s",   "rays",          "groups",
-                 "valid share %", "peak memory MB", "status"};
-    for (size_t i = 0; i < items.size(); ++i) {
-        const SceneDesc& s = items[i].scene;
-        std::vector<std::string> row = {names[i], toString(s.render.integrator),
-                                        overridesText(items[i])};
-        if (!stats[i]) {
-            row.resize(t.headers.size(), "-");
-            row.back() = "failed";
-            t.rows.push_back(row);
-            continue;
-        }
-        const RenderStats& st = *stats[i];
-        for (const char* k : {"photon_pass_s", "cluster_s", "merge_s", "render_s", "total_s"})
-            row.push_back(num(st, "phases", k));
-        row.push_back(num(st, "counts", "rays"));
-        row.push_back(num(st, "grouping", "caustic_groups"));
-        row.push_back(num(st, "grouping", "caustic_valid_photon_share"));
-        double peak = st.number("memory", "peak_rss", -1);
-        row.push_back(peak >= 0 ? fmtNumber(peak / 1e6, 4) : "-");
-        row.push_back("ok");
-        t.rows.push_back(row);
-    }
-    return t;
-}
 
 // --server: the catalog goes through `gpm submit` (the existing API client), which downloads every
 // item's outputs into the folder; the scene hash is then added to each stats file so a later run
 // (local or remote) sees them as complete.
-int submitToServer(const CatalogArgs& a, const std::vector<CatalogItem>& items,
-                   const std::vector<std::string>& names) {
+int submitToServer(const CatalogArgs& a, const std::vector<CatalogItem>& items) {
     std::error_code exeError;
     // The running binary (the shell that std::system starts would see its own /proc/self/exe).
     std::string self = fs::read_symlink("/proc/self/exe", exeError).string();
@@ -108,21 +65,13 @@ int submitToServer(const CatalogArgs& a, const std::vector<CatalogItem>& items,
         std::fprintf(stderr, "gpm: error: submit to %s failed (status %d)\n", a.server.c_str(), rc);
         return 1;
     }
-    for (size_t i = 0; i < items.size(); ++i) {
-        // `gpm submit` names files by the raw item name; local renders use the safe name.
-        if (items[i].name != names[i])
-            for (const char* ext : {".exr", ".png", ".stats.json", ".stats.md"}) {
-                fs::path from = fs::path(a.outDir) / (items[i].name + ext);
-                std::error_code renameError;
-                if (fs::exists(from, renameError))
-                    fs::rename(from, fs::path(a.outDir) / (names[i] + ext), renameError);
-            }
-        fs::path js = fs::path(a.outDir) / (names[i] + ".stats.json");
+    for (const CatalogItem& item : items) {
+        fs::path js = fs::path(a.outDir) / (item.name + ".stats.json");
         std::ifstream in(js);
         if (!in) continue;
         try {
             nlohmann::json j = nlohmann::json::parse(in);
-            j["stats"][kSceneHashSection][kSceneHashKey] = sceneHash(items[i].scene);
+            j["stats"][kSceneHashSection][kSceneHashKey] = sceneHash(item.scene);
             writeTextFile(js.string(), j.dump(1));
         } catch (const std::exception&) {
         }
@@ -147,60 +96,63 @@ int runCatalog(const CatalogArgs& a) {
         return 1;
     }
     std::string stem = fs::path(a.catalog).stem().string();
-    std::string catalogName = safeItemName(r.name.empty() ? stem : r.name, stem);
+    std::string catalogName = safeFileName(r.name.empty() ? stem : r.name, stem);
     std::vector<CatalogItem>& items = r.items;
-    std::vector<std::string> names;
-    for (size_t i = 0; i < items.size(); ++i) {
-        SceneDesc& s = items[i].scene;
+    // Item names are file-safe and unique (sceneformat/parser.h): each item's files are NAME.*.
+    std::vector<StatsItem> rows;
+    for (CatalogItem& item : items) {
+        SceneDesc& s = item.scene;
         if (a.threads) s.render.threads = *a.threads;
         if (a.spp) s.render.spp = *a.spp;
         applyScale(s, a.scale);
-        names.push_back(safeItemName(items[i].name, catalogName + "_" + std::to_string(i)));
+        rows.push_back({item.name, "canceled", item.matrix, std::nullopt});
     }
-    std::vector<std::optional<RenderStats>> stats(items.size());
     int status = 0;
     if (!a.server.empty()) {
         bool all = !a.force;
         for (size_t i = 0; i < items.size() && all; ++i)
-            all = outputsComplete(a.outDir, names[i], sceneHash(items[i].scene),
+            all = outputsComplete(a.outDir, items[i].name, sceneHash(items[i].scene),
                                   int(items[i].scene.render.width),
                                   int(items[i].scene.render.height));
         if (!all && (a.threads || a.spp || a.scale != 1.0))
             std::fprintf(stderr, "warning: --threads/--spp/--scale apply to local renders; the "
                                  "server renders the catalog as written\n");
-        if (!all) status = submitToServer(a, items, names);
+        if (!all) status = submitToServer(a, items);
         for (size_t i = 0; i < items.size(); ++i) {
             RenderStats st;
             // Server renders use the file's settings: check against those when overrides differ.
-            if (outputsComplete(a.outDir, names[i], sceneHash(items[i].scene),
+            if (outputsComplete(a.outDir, items[i].name, sceneHash(items[i].scene),
                                 int(items[i].scene.render.width), int(items[i].scene.render.height),
                                 nullptr, &st))
-                stats[i] = st;
-            else if (auto s =
-                         readStatsFile((fs::path(a.outDir) / (names[i] + ".stats.json")).string()))
-                stats[i] = *s;
+                rows[i].stats = st;
+            else
+                rows[i].stats =
+                    readStatsFile((fs::path(a.outDir) / (items[i].name + ".stats.json")).string());
+            rows[i].state = rows[i].stats ? "succeeded" : "failed";
         }
     } else {
         g_catalogCancel = false;
         auto previous = std::signal(SIGINT, onCatalogSigint);
         for (size_t i = 0; i < items.size(); ++i) {
             const SceneDesc& s = items[i].scene;
-            std::string tag =
-                "[" + std::to_string(i + 1) + "/" + std::to_string(items.size()) + "] " + names[i];
+            std::string tag = "[" + std::to_string(i + 1) + "/" + std::to_string(items.size()) +
+                              "] " + items[i].name;
             std::fprintf(stderr, "%s: %s %ux%u %u spp\n", tag.c_str(),
                          toString(s.render.integrator), s.render.width, s.render.height,
                          s.render.spp);
-            BatchItem bi{s, a.outDir, names[i], !a.force, &g_catalogCancel};
+            BatchItem bi{s, a.outDir, items[i].name, !a.force, &g_catalogCancel};
             BatchResult br = renderBatchItem(bi, [&tag](const std::string& line) {
                 std::fprintf(stderr, "%s: %s\n", tag.c_str(), line.c_str());
             });
             if (br.ok) {
                 std::fprintf(stderr, "%s: %s (%.1f s)\n", tag.c_str(),
                              br.skipped ? "complete, skipped" : "done", br.wallSeconds);
-                stats[i] = br.stats;
+                rows[i].stats = br.stats;
+                rows[i].state = "succeeded";
             } else {
                 std::fprintf(stderr, "%s: failed: %s\n", tag.c_str(), br.error.c_str());
                 status = 1;
+                rows[i].state = br.error == "canceled" ? "canceled" : "failed";
                 if (br.error == "canceled") {
                     status = 130;
                     break;
@@ -209,25 +161,26 @@ int runCatalog(const CatalogArgs& a) {
         }
         std::signal(SIGINT, previous);
     }
-    std::vector<std::string> previews, labels;
-    for (size_t i = 0; i < items.size(); ++i) {
-        previews.push_back((fs::path(a.outDir) / (names[i] + ".png")).string());
-        std::string label = overridesText(items[i]);
-        labels.push_back(label.empty() ? names[i] : label);
+    std::vector<std::string> previews, captions;
+    for (const CatalogItem& item : items) {
+        previews.push_back((fs::path(a.outDir) / (item.name + ".png")).string());
+        captions.push_back(catalogItemCaption(item.name, item.matrix));
     }
     std::string sheet = (fs::path(a.outDir) / (catalogName + ".contact.png")).string();
     try {
-        writeCaptionedContactSheet(previews, labels, sheet, 256);
+        writeCatalogContactSheet(previews, captions, sheet);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "gpm: error: contact sheet: %s\n", e.what());
         status = status ? status : 1;
     }
-    ResultTable t = statsTable(items, names, stats);
-    fs::path base = fs::path(a.outDir) / catalogName;
-    writeTextFile(base.string() + ".stats.md", "# " + catalogName + "\n\n" + t.toMarkdown());
-    writeTextFile(base.string() + ".stats.csv", t.toCsv());
-    std::printf("%s\nwrote %s, %s.stats.md, %s.stats.csv\n", t.toMarkdown().c_str(), sheet.c_str(),
-                base.c_str(), base.c_str());
+    StatsTable t = statsTable(rows, *parseStatsForm(a.form));
+    // ".table", not ".stats": an item may carry the catalog's name (a catalog without a matrix).
+    const std::string base = (fs::path(a.outDir) / (catalogName + ".table")).string();
+    writeTextFile(base + ".md", "# " + catalogName + "\n\n" + t.toMarkdown());
+    writeTextFile(base + ".csv", t.toCsv());
+    writeTextFile(base + ".json", t.toJson().dump(1) + "\n");
+    std::printf("%s\nwrote %s, %s.md, %s.csv, %s.json\n", t.toMarkdown().c_str(), sheet.c_str(),
+                base.c_str(), base.c_str(), base.c_str());
     return status;
 }
 
@@ -247,6 +200,9 @@ void addCatalogCommand(CLI::App& app, int& exitCode) {
                     "resolution × F and photon counts × F² for quick runs (default 1)")
         ->check(CLI::Range(0.01, 4.0));
     cmd->add_flag("--force", args->force, "render every item again, even when complete");
+    cmd->add_option("--form", args->form,
+                    "stats table: summary (a row per item) or long (a row per statistic)")
+        ->check(CLI::IsMember({"summary", "long"}));
     cmd->add_option("--allow-paths", args->allowPaths,
                     "folder that scene files may reference outside their own (repeatable)")
         ->allow_extra_args(false);

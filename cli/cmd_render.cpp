@@ -1,12 +1,13 @@
 // `gpm render SCENE -o DIR [--threads N] [--spp N] [--seed N] [--integrator pt|pm|gpm] [--float]
-// [--allow-paths DIR] [--max-memory-mb N]`: renders a scene (or every item of a catalog) to
-// DIR/NAME.{exr,png,stats.json,stats.md}, with a live progress bar on a terminal and Ctrl-C to
-// cancel.
+// [--allow-paths DIR] [--max-memory-mb N] [--form summary|long]`: renders a scene (or every item
+// of a catalog) to DIR/NAME.{exr,png,stats.json,stats.md}, with a live progress bar on a terminal
+// and Ctrl-C to cancel, and prints the render's stats table.
 #include "cli/commands.h"
 #include "core/files.h"
-#include "engine/render.h"
-#include "sceneformat/parser.h"
 #include "engine/memory_estimate.h"
+#include "engine/render.h"
+#include "experiments/stats_table.h"
+#include "sceneformat/parser.h"
 
 #include <atomic>
 #include <csignal>
@@ -37,6 +38,7 @@ struct RenderArgs {
     bool floatExr = false;
     std::vector<std::string> allowPaths;
     std::optional<uint64_t> maxMemoryMb; // refuse scenes whose estimated peak memory is larger
+    std::string form = "summary";        // the stats table printed at the end
 };
 
 // Progress: a redrawn bar with ETA on a TTY, a log line per 10% and per phase otherwise.
@@ -148,7 +150,9 @@ int renderOne(SceneDesc desc, const RenderArgs& a, const std::string& name) {
         std::fprintf(stderr, "gpm: error: %s\n", e.what());
         return 1;
     }
-    std::printf("%s", result.stats.toMarkdown().c_str());
+    // Every statistic is in NAME.stats.json and .stats.md; the terminal gets the table asked for.
+    StatsTable table = statsTable({{name, "succeeded", {}, result.stats}}, *parseStatsForm(a.form));
+    std::printf("%s", table.toMarkdown().c_str());
     std::filesystem::path base = std::filesystem::path(a.outDir) / name;
     std::printf("\nwrote %s.exr, %s.png, %s.stats.json, %s.stats.md\n", base.c_str(), base.c_str(),
                 base.c_str(), base.c_str());
@@ -209,6 +213,9 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--allow-paths", args->allowPaths,
                     "folder that scene files may reference outside their own (repeatable)")
         ->allow_extra_args(false);
+    cmd->add_option("--form", args->form,
+                    "stats table printed: summary (one row) or long (a row per statistic)")
+        ->check(CLI::IsMember({"summary", "long"}));
     cmd->add_option("--max-memory-mb", args->maxMemoryMb,
                     "refuse (exit 3) a scene whose estimated peak memory exceeds this, MiB");
     cmd->callback([args, &exitCode] { exitCode = runRender(*args); });

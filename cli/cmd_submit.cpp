@@ -122,7 +122,8 @@ bool downloadJob(Api& api, const std::string& id, const std::string& rawName, co
     bool ok = download(api, base + "/image.exr", dir / (name + ".exr"));
     ok &= download(api, base + "/preview.png", dir / (name + ".png"));
     ok &= download(api, base + "/stats?format=json", dir / (name + ".stats.json"));
-    ok &= download(api, base + "/stats?format=md", dir / (name + ".stats.md"));
+    // Every statistic, as a local render's NAME.stats.md has them.
+    ok &= download(api, base + "/stats?format=md&form=long", dir / (name + ".stats.md"));
     return ok;
 }
 
@@ -265,12 +266,14 @@ int submit(const SubmitArgs& a) {
             for (auto& it : last["items"])
                 if (it.value("state", std::string()) == "succeeded")
                     if (!downloadJob(api, it["id"], it["name"], out)) status = 1;
-            std::string cname =
-                safeFileName(last.value("name", std::string("catalog")), "catalog");
+            std::string cname = safeFileName(last.value("name", std::string("catalog")), "catalog");
             if (!download(api, route + "/" + id + "/contact.png", out / (cname + ".contact.png")))
                 status = 1;
-            if (!download(api, route + "/" + id + "?format=md", out / (cname + ".stats.md")))
-                status = 1;
+            // The stats table, named as `gpm catalog` names its own.
+            for (const char* ext : {"md", "csv"})
+                if (!download(api, route + "/" + id + "?format=" + ext,
+                              out / (cname + ".table." + ext)))
+                    status = 1;
             if (!download(api, route + "/" + id, out / (cname + ".catalog.json"))) status = 1;
         } else if (status == 0) {
             if (!downloadJob(api, id, name, out)) status = 1;

@@ -1,7 +1,8 @@
 // A captioned contact sheet for batch commands: previews in a grid, each with its caption in a
-// strip below the image (server/contact_sheet.cpp overlays labels; reports need them readable).
+// strip below the image, never over it, wrapped between words.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -11,7 +12,14 @@ namespace gpm {
 // none is installed (then text is left out, the images are still complete).
 std::string reportFontPath();
 
-// Writes a PNG grid: `tile` px cells, `captions[i]` under preview i (wrapped to two lines). Missing
+// Splits `text` into lines at most `maxWidth` wide (as `width` measures them), breaking at spaces
+// and after - _ ; , / = (and a '.' before a letter), never inside a word. Only a word wider than
+// a line by itself is shortened with "…"; so is the last line when more than `maxLines` are needed.
+std::vector<std::string> wrapCaption(const std::string& text, int maxWidth, size_t maxLines,
+                                     const std::function<int(const std::string&)>& width);
+
+// Writes a PNG grid: `tile` px cells, `captions[i]` in a strip under preview i (wrapped to the
+// tile's width; the strip holds two lines, more, up to four, when a caption needs them). Missing
 // previews become empty cells. Throws std::runtime_error when the sheet cannot be written.
 void writeCaptionedContactSheet(const std::vector<std::string>& previews,
                                 const std::vector<std::string>& captions,

@@ -40,6 +40,14 @@ components:
       in: query
       description: Seconds this job may render, at most the server's limit (its default).
       schema: {type: number}
+    StatsForm:
+      name: form
+      in: query
+      description: >
+        The stats table's form: summary (default; a row per render: item, the matrix values,
+        integrator, photons, groups, cluster, merge, photon pass, render, total, peak memory,
+        NaN samples, state) or long (a row per statistic: item, section, key, value, unit).
+      schema: {type: string, enum: [summary, long]}
     IdempotencyKey:
       name: Idempotency-Key
       in: header
@@ -100,13 +108,16 @@ components:
         items_done: {type: integer}
         items_total: {type: integer}
         items: {type: array, items: {$ref: "#/components/schemas/Job"}}
-        stats:
-          type: object
-          description: The combined statistics table, one row per item.
-          properties:
-            columns: {type: array, items: {type: string}}
-            rows: {type: array, items: {type: array, items: {type: string}}}
+        stats: {$ref: "#/components/schemas/StatsTable"}
         links: {type: object, additionalProperties: {type: string}}
+    StatsTable:
+      type: object
+      description: A stats table; cells are numbers, text or booleans, null where an item has no value.
+      properties:
+        form: {type: string, enum: [summary, long]}
+        columns: {type: array, items: {type: string}}
+        units: {type: array, items: {type: string}, description: "one per column, empty for none"}
+        rows: {type: array, items: {type: array, items: {nullable: true}}}
   responses:
     BadRequest:
       description: Invalid request or scene (located errors).
@@ -225,10 +236,13 @@ paths:
         "404": {$ref: "#/components/responses/NotFound"}
   /v1/jobs/{id}/stats:
     get:
-      summary: The run's statistics, as JSON, Markdown or CSV (by ?format= or Accept).
+      summary: >
+        The run's statistics: JSON, every statistic as the render wrote them; Markdown or CSV (by
+        ?format= or Accept), the stats table (?form=).
       parameters:
         - $ref: "#/components/parameters/JobId"
         - {name: format, in: query, schema: {type: string, enum: [json, md, csv]}}
+        - $ref: "#/components/parameters/StatsForm"
       responses:
         "200":
           description: Statistics
@@ -273,12 +287,16 @@ paths:
         "503": {$ref: "#/components/responses/QueueFull"}
   /v1/catalogs/{id}:
     get:
-      summary: Items' states and the combined statistics table (JSON, or Markdown by ?format=md).
+      summary: >
+        Items' states and the catalog's stats table (in the JSON as `stats`, or the table alone as
+        Markdown or CSV by ?format= or Accept).
       parameters:
         - $ref: "#/components/parameters/CatalogId"
-        - {name: format, in: query, schema: {type: string, enum: [json, md]}}
+        - {name: format, in: query, schema: {type: string, enum: [json, md, csv]}}
+        - $ref: "#/components/parameters/StatsForm"
       responses:
-        "200": {description: The catalog, content: {application/json: {schema: {$ref: "#/components/schemas/Catalog"}}, text/markdown: {}}}
+        "200": {description: The catalog, content: {application/json: {schema: {$ref: "#/components/schemas/Catalog"}}, text/markdown: {}, text/csv: {}}}
+        "400": {$ref: "#/components/responses/BadRequest"}
         "404": {$ref: "#/components/responses/NotFound"}
   /v1/catalogs/{id}/contact.png:
     get:

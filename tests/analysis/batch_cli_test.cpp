@@ -67,9 +67,13 @@ TEST(CatalogCommand, RerunSkipsCompleteItemsAndRedoesBrokenOnes) {
     std::string log1 = slurp(d / "1.log");
     EXPECT_EQ(count(log1, "complete, skipped"), 0u) << log1;
     EXPECT_TRUE(fs::exists(out / "two.contact.png"));
-    std::string csv = slurp(out / "two.stats.csv");
+    // The summary table: a row per item named by its matrix value, the value as a column.
+    std::string csv = slurp(out / "two.table.csv");
     EXPECT_EQ(count(csv, "\n"), 3u) << csv; // header + 2 items
-    EXPECT_NE(csv.find("ball.radius=0.2"), std::string::npos) << csv;
+    EXPECT_EQ(csv.rfind("item,ball.radius,integrator,", 0), 0u) << csv;
+    EXPECT_NE(csv.find("\nradius=0.2,0.2,pt,"), std::string::npos) << csv;
+    EXPECT_NE(slurp(out / "two.table.md").find("| radius=0.3 | 0.3 | pt |"), std::string::npos);
+    EXPECT_TRUE(fs::exists(out / "radius=0.2.exr"));
 
     // Second run: both complete.
     ASSERT_EQ(run("catalog " + (d / "two.yaml").string() + " -o " + out.string(), d / "2.log"), 0);

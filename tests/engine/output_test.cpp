@@ -111,9 +111,14 @@ objects:
     EXPECT_EQ(WEXITSTATUS(rc), 0) << readText(dir / "log.txt");
     for (const char* ext : {".exr", ".png", ".stats.json", ".stats.md"})
         EXPECT_TRUE(fs::exists(fs::path(out) / (std::string("tiny") + ext))) << ext;
+    // The terminal gets the one-row summary; the stats files keep every statistic and effect.
     std::string log = readText(dir / "log.txt");
-    EXPECT_NE(log.find("rays_per_s"), std::string::npos);
-    EXPECT_NE(log.find("spectral"), std::string::npos);
+    EXPECT_NE(log.find("| item | integrator | photons |"), std::string::npos) << log;
+    EXPECT_NE(log.find("| tiny | pt |"), std::string::npos) << log;
+    EXPECT_EQ(log.find("rays_per_s"), std::string::npos) << log;
+    std::string md = readText(fs::path(out) / "tiny.stats.md");
+    EXPECT_NE(md.find("rays_per_s"), std::string::npos);
+    EXPECT_NE(md.find("spectral"), std::string::npos);
     rc = std::system((bin + " render " + (dir / "bad.yaml").string() + " -o " + out + " > " +
                       (dir / "bad.txt").string() + " 2>&1")
                          .c_str());

@@ -112,6 +112,7 @@ inline jobs::RenderBackend fakeBackend(std::shared_ptr<FakeCounters> counters) {
             CatalogItem item;
             item.name = "fakecat-spp" + std::to_string(i);
             item.overrides = {{"render.spp", std::to_string(i)}};
+            item.matrix = item.overrides;
             item.scene = *base.scene;
             item.scene.render.spp = uint32_t(i);
             item.scene.name = item.name;

@@ -1,14 +1,13 @@
 // The HTTP layer in-process with a fake backend: routes vs the OpenAPI document, error shapes,
 // limits, auth, idempotency, paging, cancel, stats formats, metrics, catalogs.
 #include "server/api_server.h"
-#include "server/contact_sheet.h"
 #include "tests/jobs/fake_backend.h"
 #include "tests/server/test_util.h"
 
 #include "experiments/contact_sheet.h"
 
-#include <cstdio>
 #include <OpenImageIO/imagebuf.h>
+#include <cstdio>
 #include <gtest/gtest.h>
 #include <httplib.h>
 #include <yaml-cpp/yaml.h>
@@ -146,11 +145,16 @@ TEST(Api, SubmitRunDownload) {
     EXPECT_EQ(exr->body, "fake exr 6");
     auto stats = c.Get("/v1/jobs/" + id + "/stats");
     EXPECT_EQ(body(stats)["stats"]["counts"]["rays"], 24);
+    // Markdown and CSV: the one-row summary, or every statistic with ?form=long.
     auto csv = c.Get("/v1/jobs/" + id + "/stats?format=csv");
-    EXPECT_NE(csv->body.find("counts,rays,24,rays"), std::string::npos) << csv->body;
-    auto md = c.Get("/v1/jobs/" + id + "/stats", {{"Accept", "text/markdown"}});
+    EXPECT_EQ(csv->body.rfind("item,integrator,photons,groups,cluster (s)", 0), 0u) << csv->body;
+    EXPECT_EQ(std::count(csv->body.begin(), csv->body.end(), '\n'), 2) << csv->body;
+    auto longCsv = c.Get("/v1/jobs/" + id + "/stats?format=csv&form=long");
+    EXPECT_NE(longCsv->body.find(",counts,rays,24,rays\n"), std::string::npos) << longCsv->body;
+    auto md = c.Get("/v1/jobs/" + id + "/stats?form=long", {{"Accept", "text/markdown"}});
     EXPECT_NE(md->body.find("| counts | rays | 24 | rays |"), std::string::npos) << md->body;
     EXPECT_EQ(c.Get("/v1/jobs/" + id + "/stats?format=xml")->status, 400);
+    EXPECT_EQ(c.Get("/v1/jobs/" + id + "/stats?format=md&form=wide")->status, 400);
     auto log = c.Get("/v1/jobs/" + id + "/log");
     EXPECT_NE(log->body.find("fake render"), std::string::npos);
     auto metrics = c.Get("/metrics");
@@ -329,14 +333,6 @@ TEST(Api, QueueFullAnswers503WithRetryAfter) {
     ASSERT_TRUE(waitState(c, ids[1], "canceled", 3));
 }
 
-TEST(Api, CatalogCaptionsNameTheItemAndItsMatrixValuesOnce) {
-    EXPECT_EQ(server::catalogItemCaption("front", {{"render.spp", "2"}, {"ball.radius", "0.3"}}),
-              "front; render.spp=2; ball.radius=0.3");
-    EXPECT_EQ(server::catalogItemCaption("radii_ball.radius=0.2", {{"ball.radius", "0.2"}}),
-              "radii_ball.radius=0.2");
-    EXPECT_EQ(server::catalogItemCaption("plain", {}), "plain");
-}
-
 TEST(Api, ListIsPagedAndFiltered) {
     InProcess s;
     auto c = s.client();
@@ -369,14 +365,30 @@ TEST(Api, CatalogMakesOneJobPerItemAndACombinedTable) {
         test::waitUntil([&] { return body(c.Get("/v1/catalogs/" + id))["state"] == "done"; }, 10));
     json done = body(c.Get("/v1/catalogs/" + id));
     EXPECT_EQ(done["items_done"], 3);
-    auto cols = done["stats"]["columns"];
-    auto it = std::find(cols.begin(), cols.end(), "counts.rays");
-    ASSERT_NE(it, cols.end());
-    size_t col = size_t(it - cols.begin());
-    // spp 1..3 on 4x4: 16, 32, 48 rays.
-    EXPECT_EQ(done["stats"]["rows"][2][col], "48");
+    // The summary: a row per item, the matrix value as its own column, numbers as numbers.
+    json table = done["stats"];
+    EXPECT_EQ(table["form"], "summary");
+    auto cols = table["columns"];
+    ASSERT_GE(cols.size(), 3u);
+    EXPECT_EQ(cols[0], "item");
+    EXPECT_EQ(cols[1], "render.spp");
+    EXPECT_EQ(cols.back(), "state");
+    ASSERT_EQ(table["rows"].size(), 3u);
+    EXPECT_EQ(table["rows"][1][0], "fakecat-spp2");
+    EXPECT_EQ(table["rows"][1][1], "2");
+    EXPECT_EQ(table["rows"][1][cols.size() - 1], "succeeded");
     auto md = c.Get("/v1/catalogs/" + id + "?format=md");
-    EXPECT_NE(md->body.find("| fakecat-spp2 | succeeded |"), std::string::npos) << md->body;
+    EXPECT_NE(md->body.find("| fakecat-spp2 | 2 |"), std::string::npos) << md->body;
+    EXPECT_NE(md->body.find("| succeeded |\n"), std::string::npos) << md->body;
+    EXPECT_EQ(c.Get("/v1/catalogs/" + id + "?format=csv")->body.rfind("item,render.spp,", 0), 0u);
+    // Long form: every statistic of every item; spp 1..3 on 4x4 make 16, 32, 48 rays.
+    json long_ = body(c.Get("/v1/catalogs/" + id + "?form=long"))["stats"];
+    EXPECT_EQ(long_["columns"], json({"item", "section", "key", "value", "unit"}));
+    bool found = false;
+    for (auto& row : long_["rows"])
+        found |= row[0] == "fakecat-spp3" && row[2] == "rays" && row[3] == 48;
+    EXPECT_TRUE(found) << long_.dump();
+    EXPECT_EQ(c.Get("/v1/catalogs/" + id + "?form=wide")->status, 400);
     // The fake previews are not images, so the sheet has empty cells, but it is a PNG.
     auto png = c.Get("/v1/catalogs/" + id + "/contact.png");
     ASSERT_EQ(png->status, 200) << png->body;

@@ -3,9 +3,9 @@
 // gpm submit client.
 #include "tests/server/test_util.h"
 
-#include <cstdio>
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
+#include <cstdio>
 #include <gtest/gtest.h>
 #include <httplib.h>
 #include <nlohmann/json.hpp>
@@ -123,10 +123,12 @@ TEST(EndToEnd, SubmitWithAMeshPollDownloadAndReadTheExr) {
     EXPECT_GT(stats["stats"]["counts"]["rays"].get<double>(), 32 * 24 * 4 - 1);
     EXPECT_EQ(stats["stats"]["scene"]["width"], 32);
     EXPECT_TRUE(stats["stats"]["phases"].contains("render_s"));
+    // The real engine's stats in the summary (a pt render: no photon columns) and the long form.
     auto csv = c.Get("/v1/jobs/" + id + "/stats", {{"Accept", "text/csv"}});
-    EXPECT_NE(csv->body.find("counts,rays,"), std::string::npos);
-    auto md = c.Get("/v1/jobs/" + id + "/stats?format=md");
-    EXPECT_NE(md->body.find("| counts | rays |"), std::string::npos);
+    EXPECT_NE(csv->body.find("\n" + job["name"].get<std::string>() + ",pt,,,"), std::string::npos)
+        << csv->body;
+    auto md = c.Get("/v1/jobs/" + id + "/stats?format=md&form=long");
+    EXPECT_NE(md->body.find(" | counts | rays | "), std::string::npos) << md->body;
     auto metrics = c.Get("/metrics")->body;
     EXPECT_NE(metrics.find("gpm_jobs{state=\"succeeded\"} 1"), std::string::npos) << metrics;
     EXPECT_EQ(metrics.find("gpm_rays_per_second 0\n"), std::string::npos) << metrics;
@@ -359,7 +361,7 @@ TEST(EndToEnd, GpmSubmitUploadsMeshesWaitsAndDownloads) {
     OIIO::ImageBuf sheet((dir.path / "cat" / "spp-study.contact.png").string());
     ASSERT_TRUE(sheet.read()) << sheet.geterror();
     EXPECT_GT(sheet.spec().width, 100);
-    std::string table = gpm::test::readAll(dir.path / "cat" / "spp-study.stats.md");
+    std::string table = gpm::test::readAll(dir.path / "cat" / "spp-study.table.md");
     EXPECT_EQ(countOf(table, "| succeeded |"), 2) << table;
 
     // A catalog whose base scene (and its mesh) sit in a subfolder.

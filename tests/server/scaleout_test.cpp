@@ -150,7 +150,7 @@ TEST_F(ScaleOut, TwoWorkersFinishACatalogEachJobOnceAndALateWorkerJoins) {
     EXPECT_EQ(byWorker["wA"] + byWorker["wB"], 40);
     EXPECT_GT(byWorker["wB"], 0) << "the late worker never joined in";
     // The client downloads every output (read from the store) and the combined table.
-    EXPECT_TRUE(waitUntil([&] { return fs::exists(dir.path / "out" / "scale.stats.md"); }, 60))
+    EXPECT_TRUE(waitUntil([&] { return fs::exists(dir.path / "out" / "scale.table.md"); }, 60))
         << gpm::test::readAll(dir.path / "submit.log");
     int exrs = 0;
     for (auto& e : fs::directory_iterator(dir.path / "out"))
