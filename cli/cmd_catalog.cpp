@@ -3,6 +3,7 @@
 // items are skipped), then writes a captioned contact sheet and the catalog's stats table
 // (CATALOG.table.md, .csv, .json).
 #include "cli/commands.h"
+#include "cli/signals.h"
 #include "core/files.h"
 #include "engine/output/output.h"
 #include "experiments/batch.h"
@@ -12,7 +13,6 @@
 #include "sceneformat/parser.h"
 
 #include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -26,11 +26,6 @@ namespace gpm::cli {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::atomic<bool> g_catalogCancel{false};
-extern "C" void onCatalogSigint(int) {
-    g_catalogCancel.store(true);
-}
 
 struct CatalogArgs {
     std::string catalog;
@@ -131,8 +126,7 @@ int runCatalog(const CatalogArgs& a) {
             rows[i].state = rows[i].stats ? "succeeded" : "failed";
         }
     } else {
-        g_catalogCancel = false;
-        auto previous = std::signal(SIGINT, onCatalogSigint);
+        InterruptFlag interrupt;
         for (size_t i = 0; i < items.size(); ++i) {
             const SceneDesc& s = items[i].scene;
             std::string tag = "[" + std::to_string(i + 1) + "/" + std::to_string(items.size()) +
@@ -140,7 +134,7 @@ int runCatalog(const CatalogArgs& a) {
             std::fprintf(stderr, "%s: %s %ux%u %u spp\n", tag.c_str(),
                          toString(s.render.integrator), s.render.width, s.render.height,
                          s.render.spp);
-            BatchItem bi{s, a.outDir, items[i].name, !a.force, &g_catalogCancel};
+            BatchItem bi{s, a.outDir, items[i].name, !a.force, interrupt.flag()};
             BatchResult br = renderBatchItem(bi, [&tag](const std::string& line) {
                 std::fprintf(stderr, "%s: %s\n", tag.c_str(), line.c_str());
             });
@@ -159,7 +153,6 @@ int runCatalog(const CatalogArgs& a) {
                 }
             }
         }
-        std::signal(SIGINT, previous);
     }
     std::vector<std::string> previews, captions;
     for (const CatalogItem& item : items) {

@@ -3,6 +3,7 @@
 // of a catalog) to DIR/NAME.{exr,png,stats.json,stats.md}, with a live progress bar on a terminal
 // and Ctrl-C to cancel, and prints the render's stats table.
 #include "cli/commands.h"
+#include "cli/signals.h"
 #include "core/files.h"
 #include "engine/memory_estimate.h"
 #include "engine/render.h"
@@ -10,7 +11,6 @@
 #include "sceneformat/parser.h"
 
 #include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -22,12 +22,6 @@
 
 namespace gpm::cli {
 namespace {
-
-std::atomic<bool> g_cancel{false};
-
-extern "C" void onSigint(int) {
-    g_cancel.store(true);
-}
 
 struct RenderArgs {
     std::string scene;
@@ -90,7 +84,8 @@ void printErrors(const std::vector<SceneError>& errors) {
     for (const SceneError& e : errors) std::fprintf(stderr, "%s\n", e.format().c_str());
 }
 
-int renderOne(SceneDesc desc, const RenderArgs& a, const std::string& name) {
+int renderOne(SceneDesc desc, const RenderArgs& a, const std::string& name,
+              const std::atomic<bool>* cancel) {
     if (a.threads) desc.render.threads = *a.threads;
     if (a.spp) desc.render.spp = *a.spp;
     if (a.seed) desc.render.seed = *a.seed;
@@ -115,7 +110,7 @@ int renderOne(SceneDesc desc, const RenderArgs& a, const std::string& name) {
     }
     ProgressPrinter progress;
     RenderControl control;
-    control.cancel = &g_cancel;
+    control.cancel = cancel;
     control.onProgress = [&progress](const RenderProgress& p) { progress.update(p); };
     control.onLog = [&progress](LogLevel level, const std::string& msg) {
         if (level == LogLevel::Debug) return;
@@ -170,8 +165,7 @@ int runRender(const RenderArgs& a) {
     }
     ParseOptions opt;
     opt.allowedPaths = a.allowPaths;
-    g_cancel = false;
-    auto previous = std::signal(SIGINT, onSigint);
+    InterruptFlag interrupt;
     int status = 0;
     std::string stem = std::filesystem::path(a.scene).stem().string();
     if (isCatalogFile(a.scene)) {
@@ -181,7 +175,7 @@ int runRender(const RenderArgs& a) {
             status = 2;
         else
             for (const CatalogItem& item : r.items) {
-                status = renderOne(item.scene, a, safeFileName(item.name, stem));
+                status = renderOne(item.scene, a, safeFileName(item.name, stem), interrupt.flag());
                 if (status != 0) break;
             }
     } else {
@@ -190,9 +184,8 @@ int runRender(const RenderArgs& a) {
         if (!r.ok())
             status = 2;
         else
-            status = renderOne(*r.scene, a, safeFileName(r.scene->name, stem));
+            status = renderOne(*r.scene, a, safeFileName(r.scene->name, stem), interrupt.flag());
     }
-    std::signal(SIGINT, previous);
     return status;
 }
 

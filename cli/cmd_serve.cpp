@@ -2,19 +2,17 @@
 // the HTTP job server on a SQLite store in DIR, or on a shared PostgreSQL store (--workers 0: no
 // local renders, `gpm worker` hosts render); SIGINT/SIGTERM stop it gracefully.
 #include "cli/commands.h"
+#include "cli/signals.h"
 #include "jobs/backend.h"
 #include "jobs/job_store.h"
 #include "server/api_server.h"
 
 #include <spdlog/spdlog.h>
 
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
-#include <pthread.h>
-#include <thread>
 #include <unistd.h>
 
 namespace gpm::cli {
@@ -54,12 +52,8 @@ int serve(ServeArgs a) {
                      o.host.c_str());
         return 2;
     }
-    // Block the stop signals in every thread; one thread waits for them and stops the server.
-    sigset_t set;
-    sigemptyset(&set);
-    sigaddset(&set, SIGINT);
-    sigaddset(&set, SIGTERM);
-    pthread_sigmask(SIG_BLOCK, &set, nullptr);
+    // Before the server's threads start: one thread waits for the stop signals and stops it.
+    const sigset_t stopSignals = blockStopSignals();
     std::unique_ptr<server::ApiServer> srv;
     try {
         srv = std::make_unique<server::ApiServer>(o, jobs::engineBackend());
@@ -70,12 +64,10 @@ int serve(ServeArgs a) {
         std::fprintf(stderr, "gpm serve: error: %s\n", e.what());
         return 1;
     }
-    std::thread([&srv, set] {
-        int sig = 0;
-        sigwait(&set, &sig);
+    onStopSignal(stopSignals, [&srv](int sig) {
         spdlog::info("gpm serve: signal {}, stopping (running jobs are queued again)", sig);
         srv->stop();
-    }).detach();
+    });
     srv->run();
     srv->stop();
     spdlog::info("gpm serve: stopped");

@@ -2,6 +2,7 @@
 // a shared job store. It claims jobs, renders them, writes logs and outputs into the store and
 // renews its leases; SIGINT/SIGTERM stop it (renders in flight are queued again).
 #include "cli/commands.h"
+#include "cli/signals.h"
 #include "jobs/backend.h"
 #include "jobs/job_queue.h"
 #include "jobs/job_store.h"
@@ -10,12 +11,10 @@
 
 #include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
-#include <pthread.h>
 #include <thread>
 #include <unistd.h>
 
@@ -42,11 +41,7 @@ int runWorker(WorkerArgs a) {
         a.dataDir =
             (std::filesystem::temp_directory_path() / ("gpm-worker-" + std::to_string(::getpid())))
                 .string();
-    sigset_t set;
-    sigemptyset(&set);
-    sigaddset(&set, SIGINT);
-    sigaddset(&set, SIGTERM);
-    pthread_sigmask(SIG_BLOCK, &set, nullptr);
+    const sigset_t stopSignals = blockStopSignals();
 
     std::unique_ptr<jobs::JobStore> store;
     std::unique_ptr<jobs::JobQueue> queue;
@@ -64,12 +59,10 @@ int runWorker(WorkerArgs a) {
     std::fflush(stdout);
 
     std::atomic<bool> stop{false};
-    std::thread([&stop, set] {
-        int sig = 0;
-        sigwait(&set, &sig);
+    onStopSignal(stopSignals, [&stop](int sig) {
         spdlog::info("gpm worker: signal {}, stopping (running jobs are queued again)", sig);
         stop = true;
-    }).detach();
+    });
     auto idleSince = std::chrono::steady_clock::now();
     while (!stop) {
         std::this_thread::sleep_for(std::chrono::milliseconds(200));
