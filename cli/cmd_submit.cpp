@@ -17,7 +17,6 @@
 #include <fstream>
 #include <memory>
 #include <random>
-#include <regex>
 #include <set>
 #include <thread>
 
@@ -144,10 +143,7 @@ int submit(const SubmitArgs& a) {
                 if (!e.warning) std::fprintf(stderr, "%s\n", e.format().c_str());
             return 2;
         }
-        std::smatch m;
-        static const std::regex baseRx(R"((?:^|\n)base:\s*["']?([^"'\s#]+))");
-        std::string base;
-        if (std::regex_search(text, m, baseRx)) base = m[1];
+        const std::string& base = r.base;
         if (!base.empty()) files.insert(fs::path(base).lexically_normal().string());
         for (auto& item : r.items)
             addMeshFiles(item.scene, fs::path(base).parent_path().string(), files);

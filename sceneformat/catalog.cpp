@@ -240,6 +240,7 @@ CatalogParseResult parseCatalogText(const std::string& text, const std::string& 
     if (!baseNode.IsDefined()) {
         rd.errorAt(1, 1, "base", "missing required key \"base\" (the scene file to vary)");
     } else if (rd.readString(baseNode, "base", baseWritten)) {
+        res.base = baseWritten;
         std::string why;
         auto resolved = resolveScenePath(baseWritten, baseDir, options.allowedPaths, why);
         if (!resolved) {

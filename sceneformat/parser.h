@@ -50,6 +50,7 @@ struct CatalogItem {
 };
 struct CatalogParseResult {
     std::string name;
+    std::string base;               // the base scene's path as the catalog writes it
     std::vector<CatalogItem> items; // all validated; empty when there were errors
     std::vector<SceneError> errors;
     bool ok() const { return errors.empty() || !hasErrors(); }

@@ -6,8 +6,6 @@
 
 #include <spdlog/spdlog.h>
 
-#include <regex>
-
 namespace fs = std::filesystem;
 using nlohmann::json;
 
@@ -64,15 +62,8 @@ void ApiServer::Impl::submitCatalog(const httplib::Request& req, httplib::Respon
     json captions = json::object(), matrix = json::object();
     // Items print mesh paths as the base scene writes them: relative to the base's folder.
     std::string baseFolder = "catalogs/" + cat.id + "/" + jobs::kInputDir;
-    {
-        static const std::regex baseRx(R"((?:^|\n)base:\s*["']?([^"'\s#]+))");
-        std::smatch m;
-        if (std::regex_search(up.text, m, baseRx)) {
-            std::string rel = jobs::safeRelativePath(m[1]);
-            std::string sub = fs::path(rel).parent_path().string();
-            if (!sub.empty()) baseFolder += "/" + sub;
-        }
-    }
+    std::string sub = fs::path(jobs::safeRelativePath(parsed.base)).parent_path().string();
+    if (!sub.empty()) baseFolder += "/" + sub;
     for (auto& item : parsed.items) {
         Job j;
         j.baseDir = baseFolder;
