@@ -1,14 +1,16 @@
 // `gpm render SCENE -o DIR [--threads N] [--spp N] [--seed N] [--integrator pt|pm|gpm] [--float]
-// [--allow-paths DIR] [--max-memory-mb N]`: renders a scene (or every item of a catalog) to
-// DIR/NAME.{exr,png,stats.json,stats.md}, with a live progress bar on a terminal and Ctrl-C to
-// cancel.
+// [--allow-paths DIR] [--max-memory-mb N] [--form summary|long]`: renders a scene (or every item
+// of a catalog) to DIR/NAME.{exr,png,stats.json,stats.md}, with a live progress bar on a terminal
+// and Ctrl-C to cancel, and prints the render's stats table.
 #include "cli/commands.h"
-#include "engine/render.h"
-#include "sceneformat/parser.h"
+#include "cli/signals.h"
+#include "core/files.h"
 #include "engine/memory_estimate.h"
+#include "engine/render.h"
+#include "experiments/stats_table.h"
+#include "sceneformat/parser.h"
 
 #include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -21,12 +23,6 @@
 namespace gpm::cli {
 namespace {
 
-std::atomic<bool> g_cancel{false};
-
-extern "C" void onSigint(int) {
-    g_cancel.store(true);
-}
-
 struct RenderArgs {
     std::string scene;
     std::string outDir = ".";
@@ -36,6 +32,7 @@ struct RenderArgs {
     bool floatExr = false;
     std::vector<std::string> allowPaths;
     std::optional<uint64_t> maxMemoryMb; // refuse scenes whose estimated peak memory is larger
+    std::string form = "summary";        // the stats table printed at the end
 };
 
 // Progress: a redrawn bar with ETA on a TTY, a log line per 10% and per phase otherwise.
@@ -87,16 +84,8 @@ void printErrors(const std::vector<SceneError>& errors) {
     for (const SceneError& e : errors) std::fprintf(stderr, "%s\n", e.format().c_str());
 }
 
-std::string safeName(const std::string& name, const std::string& fallback) {
-    std::string out;
-    for (char c : name)
-        out += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.')
-                   ? c
-                   : '_';
-    return out.empty() ? fallback : out;
-}
-
-int renderOne(SceneDesc desc, const RenderArgs& a, const std::string& name) {
+int renderOne(SceneDesc desc, const RenderArgs& a, const std::string& name,
+              const std::atomic<bool>* cancel) {
     if (a.threads) desc.render.threads = *a.threads;
     if (a.spp) desc.render.spp = *a.spp;
     if (a.seed) desc.render.seed = *a.seed;
@@ -121,7 +110,7 @@ int renderOne(SceneDesc desc, const RenderArgs& a, const std::string& name) {
     }
     ProgressPrinter progress;
     RenderControl control;
-    control.cancel = &g_cancel;
+    control.cancel = cancel;
     control.onProgress = [&progress](const RenderProgress& p) { progress.update(p); };
     control.onLog = [&progress](LogLevel level, const std::string& msg) {
         if (level == LogLevel::Debug) return;
@@ -156,7 +145,9 @@ int renderOne(SceneDesc desc, const RenderArgs& a, const std::string& name) {
         std::fprintf(stderr, "gpm: error: %s\n", e.what());
         return 1;
     }
-    std::printf("%s", result.stats.toMarkdown().c_str());
+    // Every statistic is in NAME.stats.json and .stats.md; the terminal gets the table asked for.
+    StatsTable table = statsTable({{name, "succeeded", {}, result.stats}}, *parseStatsForm(a.form));
+    std::printf("%s", table.toMarkdown().c_str());
     std::filesystem::path base = std::filesystem::path(a.outDir) / name;
     std::printf("\nwrote %s.exr, %s.png, %s.stats.json, %s.stats.md\n", base.c_str(), base.c_str(),
                 base.c_str(), base.c_str());
@@ -174,8 +165,7 @@ int runRender(const RenderArgs& a) {
     }
     ParseOptions opt;
     opt.allowedPaths = a.allowPaths;
-    g_cancel = false;
-    auto previous = std::signal(SIGINT, onSigint);
+    InterruptFlag interrupt;
     int status = 0;
     std::string stem = std::filesystem::path(a.scene).stem().string();
     if (isCatalogFile(a.scene)) {
@@ -185,7 +175,7 @@ int runRender(const RenderArgs& a) {
             status = 2;
         else
             for (const CatalogItem& item : r.items) {
-                status = renderOne(item.scene, a, safeName(item.name, stem));
+                status = renderOne(item.scene, a, safeFileName(item.name, stem), interrupt.flag());
                 if (status != 0) break;
             }
     } else {
@@ -194,9 +184,8 @@ int runRender(const RenderArgs& a) {
         if (!r.ok())
             status = 2;
         else
-            status = renderOne(*r.scene, a, safeName(r.scene->name, stem));
+            status = renderOne(*r.scene, a, safeFileName(r.scene->name, stem), interrupt.flag());
     }
-    std::signal(SIGINT, previous);
     return status;
 }
 
@@ -217,6 +206,9 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--allow-paths", args->allowPaths,
                     "folder that scene files may reference outside their own (repeatable)")
         ->allow_extra_args(false);
+    cmd->add_option("--form", args->form,
+                    "stats table printed: summary (one row) or long (a row per statistic)")
+        ->check(CLI::IsMember({"summary", "long"}));
     cmd->add_option("--max-memory-mb", args->maxMemoryMb,
                     "refuse (exit 3) a scene whose estimated peak memory exceeds this, MiB");
     cmd->callback([args, &exitCode] { exitCode = runRender(*args); });
