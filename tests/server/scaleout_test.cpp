@@ -82,6 +82,20 @@ protected:
     std::string url;
 };
 
+// A finished job's log once its worker has appended the "recorded as succeeded" line, which it
+// writes just after the store records the state (bounded: 60 s, then whatever the log holds).
+std::string recordedLog(httplib::Client& c, const std::string& id) {
+    std::string log;
+    waitUntil(
+        [&] {
+            auto r = c.Get("/v1/jobs/" + id + "/log");
+            log = r ? r->body : "";
+            return log.find("recorded as succeeded") != std::string::npos;
+        },
+        60);
+    return log;
+}
+
 TEST_F(ScaleOut, MigrateCommandIsIdempotent) {
     std::string cmd = std::string(GPM_BINARY) + " store migrate --store '" + url + "' > " +
                       (dir.path / "m.log").string() + " 2>&1";
@@ -136,7 +150,8 @@ TEST_F(ScaleOut, TwoWorkersFinishACatalogEachJobOnceAndALateWorkerJoins) {
         std::string id = j["id"];
         EXPECT_EQ(j["state"], "succeeded") << id;
         EXPECT_EQ(j["attempts"], 1) << id;
-        std::string log = c.Get("/v1/jobs/" + id + "/log")->body;
+        // The queue appends "recorded as succeeded" after the store has the state: wait for it.
+        std::string log = recordedLog(c, id);
         // Recorded done exactly once, by one worker.
         EXPECT_EQ(countOf(log, "recorded as succeeded"), 1) << log;
         for (const char* w : {"wA", "wB"})
@@ -182,7 +197,7 @@ TEST_F(ScaleOut, KilledWorkersJobIsTakenOverAfterTheLease) {
     ASSERT_TRUE(waitUntil([&] { return job()["state"] == "succeeded"; }, 300)) << b.log();
     auto j = job();
     EXPECT_EQ(j["attempts"], 2);
-    std::string log = c.Get("/v1/jobs/" + id + "/log")->body;
+    std::string log = recordedLog(c, id);
     EXPECT_NE(log.find("attempt 1 started on wA"), std::string::npos) << log;
     EXPECT_NE(log.find("attempt 2 started on wB"), std::string::npos) << log;
     EXPECT_EQ(countOf(log, "recorded as succeeded"), 1) << log;
