@@ -1,6 +1,10 @@
 #!/usr/bin/env bash
-# The whole test suite: installs what is missing, builds Release and runs every test through CTest,
-# then builds with AddressSanitizer + UndefinedBehaviorSanitizer and runs the suite again under it.
+# The whole test suite, what CI runs (.ci/run). docs/robustness.md ("What runs where") says which
+# test runs in which stage and why:
+#   1. Release build and every test through CTest;
+#   2. the libFuzzer targets (fuzz/, a separate clang build), a bounded run each;
+#   3. an AddressSanitizer + UndefinedBehaviorSanitizer build and the suite under it, less the
+#      tests that drive the `gpm` binary and the long renders (both ran in stage 1).
 # Usage: scripts/test.sh [--no-asan]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -36,6 +40,14 @@ else
   echo "fuzzing skipped: clang++ not installed"
 fi
 
+# Not under the sanitizers (they ran in Release above): tests that drive the `gpm` binary or its
+# servers as child processes (the sanitizers check the code they run in-process: the parser, the
+# job store, the HTTP API), and renders that take half a minute or more under ASan while unit
+# tests cover the same code (docs/robustness.md lists them with their ASan times).
+ASAN_E2E='ScaleOut\.|EndToEnd\.|GemCli\.|ValidateCli\.|MemoryLimit\.|ReproduceCommand\.|CatalogCommand\.|StudyCommand\.|RenderCommand\.|Dashboard\.'
+ASAN_HEAVY='BadMeshes\.HoledBunnyRendersFinite|TotalInternalReflection\.PhotonsTrapped|PmConsistency\.AgreesWithPathTracerAndBiasShrinks|GemCheck\.ParameterBoxCornersAreSoundOrRefused|GemCheck\.RandomProportionsAreSoundOrRefusedForTheStarRule|PhotonTracer\.TargetedCausticEmissionIsUnbiased|CausticFlux\.BrilliantFloorIntegralKeepsTheFlux|Merge\.DissertationSphereMergesInSeconds'
+ASAN_SKIP="^($ASAN_E2E|$ASAN_HEAVY)"
+
 if [ "$ASAN" = 1 ]; then
   start=$(date +%s)
   cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Asan -DGPM_BUILD_BENCHMARKS=OFF
@@ -46,6 +58,6 @@ if [ "$ASAN" = 1 ]; then
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   GPM_SANITIZED=1 \
     ctest --test-dir build-asan -j2 --output-on-failure --timeout 1800 --no-tests=error \
-      -LE 'no_asan'
+      -LE 'no_asan' -E "$ASAN_SKIP"
   echo "sanitizer suite: $(( $(date +%s) - start )) s"
 fi
