@@ -134,25 +134,27 @@ TEST_P(StoreContract, CompletionIsConditionalOnTheLeaseAndHappensOnce) {
 
 TEST_P(StoreContract, HeartbeatKeepsTheLeaseAndCarriesCancelRequests) {
     auto id = store->insert(makeJob("x")).first.id;
-    auto j = store->claimNext("a", 0.6);
+    // Heartbeats 0.3 s apart keep a 1.5 s lease alive past its first expiry (6 x 0.3 s); the
+    // slack between them leaves room for a loaded machine.
+    auto j = store->claimNext("a", 1.5);
     ASSERT_TRUE(j);
     for (int i = 0; i < 6; ++i) {
-        sleepFor(0.2);
-        EXPECT_EQ(store->heartbeat(id, j->leaseToken, 0.6), JobStore::Heartbeat::Renewed);
+        sleepFor(0.3);
+        EXPECT_EQ(store->heartbeat(id, j->leaseToken, 1.5), JobStore::Heartbeat::Renewed);
         EXPECT_EQ(store->requeueExpired(3), 0);
     }
-    EXPECT_EQ(store->heartbeat(id, "l-wrong", 0.6), JobStore::Heartbeat::Lost);
+    EXPECT_EQ(store->heartbeat(id, "l-wrong", 1.5), JobStore::Heartbeat::Lost);
     EXPECT_TRUE(store->requestCancel(id));
-    EXPECT_EQ(store->heartbeat(id, j->leaseToken, 0.6), JobStore::Heartbeat::CancelRequested);
+    EXPECT_EQ(store->heartbeat(id, j->leaseToken, 1.5), JobStore::Heartbeat::CancelRequested);
     EXPECT_EQ(store->get(id)->state, JobState::Running);
 }
 
 TEST_P(StoreContract, ExpiredLeaseIsRequeuedThenFailedAtTheAttemptLimit) {
     auto id = store->insert(makeJob("x")).first.id;
-    auto first = store->claimNext("dead-worker", 0.2);
+    auto first = store->claimNext("dead-worker", 1);
     ASSERT_TRUE(first);
     EXPECT_EQ(store->requeueExpired(2), 0); // still leased
-    sleepFor(0.4);
+    sleepFor(1.2);
     EXPECT_EQ(store->requeueExpired(2), 1);
     auto j = store->get(id);
     EXPECT_EQ(j->state, JobState::Queued);
@@ -164,7 +166,7 @@ TEST_P(StoreContract, ExpiredLeaseIsRequeuedThenFailedAtTheAttemptLimit) {
     ASSERT_TRUE(second);
     EXPECT_EQ(second->attempts, 2);
     EXPECT_NE(second->leaseToken, first->leaseToken);
-    sleepFor(0.4);
+    sleepFor(0.4); // past the second lease
     EXPECT_EQ(store->requeueExpired(2), 1);
     j = store->get(id);
     EXPECT_EQ(j->state, JobState::Failed);
@@ -287,12 +289,14 @@ TEST_P(StoreContract, CancelThroughTheStoreStopsARemoteRender) {
     JobQueue local(*store, gpm::test::fakeBackend(std::make_shared<gpm::test::FakeCounters>()),
                    none);
     EXPECT_EQ(local.cancel(id), JobQueue::CancelResult::Canceling);
-    EXPECT_TRUE(waitFor([&] { return store->get(id)->state == JobState::Canceled; }, 10));
+    // Canceled, not succeeded after its 20 s sleep (the wait only catches a hang).
+    EXPECT_TRUE(waitFor([&] { return isFinal(store->get(id)->state); }, 60));
+    EXPECT_EQ(store->get(id)->state, JobState::Canceled);
     remote.stop();
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, StoreContract, ::testing::Values("sqlite", "postgresql"),
-                         [](const auto& info) { return info.param; });
+                         [](const auto& p) { return p.param; });
 
 TEST(PgMigrations, VersionedAndIdempotent) {
     StoreBacking backing;

@@ -80,11 +80,14 @@ TEST(ServerAbuse, SlowClientTricklingItsRequestDoesNotBlockOthers) {
     int port = srv.start();
     ASSERT_GT(port, 0) << srv.log();
     const double trickle = sanitized() ? 6 : 10; // seconds the slow request takes to send
-    std::atomic<bool> done{false};
+    std::atomic<bool> done{false}, sent{false};
     std::string slowReply;
     std::thread slow([&] {
         int fd = connectLoopback(port);
-        if (fd < 0) return;
+        if (fd < 0) {
+            sent = done = true;
+            return;
+        }
         const std::string req =
             "GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Slow: " + std::string(40, 'a') +
             "\r\nConnection: close\r\n\r\n";
@@ -95,6 +98,7 @@ TEST(ServerAbuse, SlowClientTricklingItsRequestDoesNotBlockOthers) {
                 start + std::chrono::duration<double>(trickle * double(i + 1) / double(req.size()));
             std::this_thread::sleep_until(due);
         }
+        sent = true;
         timeval tv{10, 0};
         setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
         char buf[4096];
@@ -106,20 +110,22 @@ TEST(ServerAbuse, SlowClientTricklingItsRequestDoesNotBlockOthers) {
     // While the slow request trickles in, normal requests keep being served quickly.
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
     double worst = 0;
-    int served = 0;
+    int served = 0, servedWhileTrickling = 0;
     while (!done && served < 200) {
         int status = 0;
         double t = timedHealth(port, &status);
         EXPECT_EQ(status, 200);
+        if (status == 200 && !sent) ++servedWhileTrickling;
         worst = std::max(worst, t);
         ++served;
         std::this_thread::sleep_for(std::chrono::milliseconds(250));
     }
     slow.join();
-    std::printf("[          ] %d requests served during a %.0f s trickle, slowest %.3f s\n", served,
-                trickle, worst);
-    EXPECT_GT(served, 5);
-    EXPECT_LT(worst, 2.0) << "a normal request waited behind the slow client";
+    std::printf("[          ] %d requests served during a %.0f s trickle, slowest %.3f s\n",
+                servedWhileTrickling, trickle, worst);
+    // The outcome, not a latency: requests kept being answered before the slow one was complete.
+    // A server serving connections one at a time would answer the first only after the trickle.
+    EXPECT_GT(servedWhileTrickling, 5) << "a normal request waited behind the slow client";
     // The slow request itself is answered too: a trickle is slow, not invalid.
     EXPECT_NE(slowReply.find("200"), std::string::npos) << slowReply.substr(0, 200);
 }

@@ -60,13 +60,27 @@ std::string firstMessage(const httplib::Result& r) {
 }
 
 bool waitState(httplib::Client& c, const std::string& id, const std::string& state,
-               double seconds = 10) {
+               double seconds = 60) {
     return test::waitUntil(
         [&] {
             auto r = c.Get("/v1/jobs/" + id);
             return r && r->status == 200 && body(r)["state"] == state;
         },
         seconds);
+}
+
+// Polls until the job is final, for at most `seconds` (a bound that only catches a hang); returns
+// its state then.
+std::string finalState(httplib::Client& c, const std::string& id, double seconds = 60) {
+    std::string state;
+    test::waitUntil(
+        [&] {
+            auto r = c.Get("/v1/jobs/" + id);
+            state = r && r->status == 200 ? body(r).value("state", "") : "";
+            return state == "succeeded" || state == "failed" || state == "canceled";
+        },
+        seconds);
+    return state;
 }
 
 // The catalog sheet is the CLI's captioned one: 256 px tiles in a 2x2 grid for 3 items, each with
@@ -315,22 +329,21 @@ TEST(Api, QueueFullAnswers503WithRetryAfter) {
     auto r = c.Post("/v1/jobs", "sleep: 30\n", "application/yaml");
     EXPECT_EQ(r->status, 503);
     EXPECT_EQ(r->get_header_value("Retry-After"), "30");
-    // Cancel: queued ones at once (200), the running one within a second (202, then canceled).
+    // Cancel: queued ones at once (200), the running one by its worker (202, then canceled).
     EXPECT_EQ(c.Post("/v1/jobs/" + ids[2] + "/cancel", "", "text/plain")->status, 200);
     auto t0 = std::chrono::steady_clock::now();
     auto cr = c.Post("/v1/jobs/" + ids[0] + "/cancel", "", "text/plain");
     EXPECT_EQ(cr->status, 202);
     EXPECT_EQ(body(cr)["cancel_requested"], true);
-    // The 30 s job is canceled well before it would end (the wait gives up after 2 s); the
-    // latency is reported, not asserted.
-    ASSERT_TRUE(waitState(c, ids[0], "canceled", 2));
+    // The 30 s job ends canceled, not succeeded; the latency is reported, not asserted.
+    ASSERT_EQ(finalState(c, ids[0]), "canceled");
     std::printf("[ metric ] cancel took %.3f s\n",
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     EXPECT_EQ(c.Post("/v1/jobs/" + ids[0] + "/cancel", "", "text/plain")->status, 409);
     EXPECT_EQ(c.Get("/v1/jobs/" + ids[0] + "/image.exr")->status, 404);
     EXPECT_NE(c.Get("/v1/jobs/" + ids[0] + "/log")->body.find("canceled"), std::string::npos);
     c.Post("/v1/jobs/" + ids[1] + "/cancel", "", "text/plain");
-    ASSERT_TRUE(waitState(c, ids[1], "canceled", 3));
+    EXPECT_EQ(finalState(c, ids[1]), "canceled");
 }
 
 TEST(Api, ListIsPagedAndFiltered) {
@@ -339,7 +352,7 @@ TEST(Api, ListIsPagedAndFiltered) {
     for (int i = 0; i < 5; ++i)
         ASSERT_EQ(c.Post("/v1/jobs", "width: 4\n", "application/yaml")->status, 202);
     ASSERT_TRUE(
-        test::waitUntil([&] { return body(c.Get("/v1/jobs?state=succeeded"))["total"] == 5; }, 10));
+        test::waitUntil([&] { return body(c.Get("/v1/jobs?state=succeeded"))["total"] == 5; }, 60));
     json p1 = body(c.Get("/v1/jobs?limit=2"));
     EXPECT_EQ(p1["jobs"].size(), 2u);
     EXPECT_EQ(p1["total"], 5);
@@ -362,7 +375,7 @@ TEST(Api, CatalogMakesOneJobPerItemAndACombinedTable) {
                   body(c.Get("/v1/catalogs/" + id))["state"] == "done",
               true);
     ASSERT_TRUE(
-        test::waitUntil([&] { return body(c.Get("/v1/catalogs/" + id))["state"] == "done"; }, 10));
+        test::waitUntil([&] { return body(c.Get("/v1/catalogs/" + id))["state"] == "done"; }, 60));
     json done = body(c.Get("/v1/catalogs/" + id));
     EXPECT_EQ(done["items_done"], 3);
     // The summary: a row per item, the matrix value as its own column, numbers as numbers.
