@@ -18,6 +18,12 @@ set(CMAKE_SHARED_LINKER_FLAGS_ASAN "-fsanitize=address,undefined")
 set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# CI's Release stage (scripts/test.sh) builds with warnings as errors; -Wshadow and -Wconversion
+# are not on yet (docs/robustness.md says what they still find).
+option(GPM_WERROR "Treat compiler warnings as errors" OFF)
+if(GPM_WERROR)
+  add_compile_options(-Werror)
+endif()
 
 find_package(PkgConfig REQUIRED)
 find_package(embree 3 REQUIRED)

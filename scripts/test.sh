@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The whole test suite, what CI runs (.ci/run). docs/robustness.md ("What runs where") says which
 # test runs in which stage and why:
-#   1. Release build and every test through CTest;
+#   1. Release build (warnings are errors) and every test through CTest;
 #   2. the libFuzzer targets (fuzz/, a separate clang build), a bounded run each;
 #   3. an AddressSanitizer + UndefinedBehaviorSanitizer build and the suite under it, less the
 #      tests that drive the `gpm` binary and the long renders (both ran in stage 1).
@@ -28,7 +28,7 @@ else
 fi
 
 start=$(date +%s)
-cmake -S . -B build-release -G Ninja -DCMAKE_BUILD_TYPE=Release
+cmake -S . -B build-release -G Ninja -DCMAKE_BUILD_TYPE=Release -DGPM_WERROR=ON
 cmake --build build-release -j2
 ctest --test-dir build-release -j2 --output-on-failure --timeout 900 --no-tests=error
 echo "release suite: $(( $(date +%s) - start )) s"
