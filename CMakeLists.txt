@@ -24,6 +24,13 @@ option(GPM_WERROR "Treat compiler warnings as errors" OFF)
 if(GPM_WERROR)
   add_compile_options(-Werror)
 endif()
+# Unity builds (-DCMAKE_UNITY_BUILD=ON, as scripts/test.sh and scripts/install.sh build): eight
+# sources per translation unit, about four times faster from a clean tree (the heavy headers are
+# parsed once per batch). A source's anonymous-namespace types then sit in an included file,
+# which gcc's -Wsubobject-linkage (meant for headers) flags; not a defect in a unity batch.
+if(CMAKE_UNITY_BUILD AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-Wno-subobject-linkage)
+endif()
 
 find_package(PkgConfig REQUIRED)
 find_package(embree 3 REQUIRED)

@@ -164,4 +164,7 @@ bool isPostgresUrl(const std::string& url);
 // its local scratch folder). Throws std::runtime_error.
 std::unique_ptr<JobStore> openJobStore(const std::string& url, const std::string& dataDir);
 
+// The jobs table's columns in the order both SQL stores read a row (readJob).
+extern const char* const kJobColumns;
+
 } // namespace gpm::jobs

@@ -59,10 +59,6 @@ const Migration kMigrations[] = {
      " updated_at DOUBLE PRECISION NOT NULL);"},
 };
 
-const char* kJobColumns =
-    "seq, id, name, priority, state, phase, fraction, created_at, started_at, finished_at, "
-    "attempts, error, scene_text, files, base_dir, idempotency_key, catalog_id, render_seconds, "
-    "rays, time_limit, lease_owner, lease_token, lease_expires";
 
 int versionOf(PGconn* c) {
     runPlain(c, "CREATE TABLE IF NOT EXISTS gpm_migrations (version INTEGER PRIMARY KEY,"

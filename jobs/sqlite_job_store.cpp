@@ -90,10 +90,6 @@ private:
     bool m_done = false;
 };
 
-const char* kJobColumns =
-    "seq, id, name, priority, state, phase, fraction, created_at, started_at, finished_at, "
-    "attempts, error, scene_text, files, base_dir, idempotency_key, catalog_id, render_seconds, "
-    "rays, time_limit, lease_owner, lease_token, lease_expires";
 
 Job readJob(const Stmt& s) {
     Job j;

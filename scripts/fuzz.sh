@@ -15,7 +15,8 @@ BUILD=${GPM_FUZZ_BUILD_DIR:-build-fuzz}
 
 command -v clang++ >/dev/null || { echo "fuzz.sh: clang++ not found (scripts/install_deps.sh)" >&2; exit 2; }
 start=$(date +%s)
-cmake -S fuzz -B "$BUILD" -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang >/dev/null
+cmake -S fuzz -B "$BUILD" -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang \
+  -DCMAKE_UNITY_BUILD=ON >/dev/null
 cmake --build "$BUILD" -j2
 echo "fuzz build: $(( $(date +%s) - start )) s"
 

@@ -8,7 +8,6 @@
 namespace gpm::gems {
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
 const Vec3d kUp{0, 1, 0};
 
 Vec3d atHeight(const Vec3d& p, double y) {

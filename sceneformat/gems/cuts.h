@@ -9,6 +9,9 @@
 
 namespace gpm::gems {
 
+// Degrees to radians, for the cuts' angles (given in degrees, as cutters give them).
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
 // A brilliant-style outline: 16 girdle key points in order around the stone (even = main
 // positions under bezels and pavilion mains, odd = half positions under the star tips), with the
 // outward horizontal normal of the outline there; y is ignored.

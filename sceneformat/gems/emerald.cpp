@@ -6,7 +6,6 @@
 
 namespace gpm::gems {
 namespace {
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
 constexpr double kCrownStep = 8.0, kPavilionStep = 6.0; // degrees between rows
 } // namespace
 

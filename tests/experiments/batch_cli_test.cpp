@@ -2,6 +2,7 @@
 // on tiny scenes.
 #include "experiments/run_check.h"
 #include "tests/experiments/tiny_scene.h"
+#include "tests/test_util.h"
 
 #include <gtest/gtest.h>
 
@@ -16,7 +17,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path tempDir(const std::string& name) {
+fs::path batchDir(const std::string& name) {
     fs::path p =
         fs::temp_directory_path() / ("gpm_batch_" + name + "_" + std::to_string(::getpid()));
     fs::remove_all(p);
@@ -28,13 +29,6 @@ int run(const std::string& args, const fs::path& log) {
     std::string cmd = std::string(GPM_BINARY) + " " + args + " >" + log.string() + " 2>&1";
     int rc = std::system(cmd.c_str());
     return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
-
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
 }
 
 size_t count(const std::string& s, const std::string& what) {
@@ -51,27 +45,27 @@ void writeTinyScene(const fs::path& d) {
 } // namespace
 
 TEST(CatalogCommand, RerunSkipsCompleteItemsAndRedoesBrokenOnes) {
-    fs::path d = tempDir("catalog");
+    fs::path d = batchDir("catalog");
     writeTinyScene(d);
     std::ofstream(d / "two.yaml") << "catalog: two\nbase: base.yaml\nmatrix:\n"
                                      "  ball.radius: [0.2, 0.3]\n";
     fs::path out = d / "out";
     ASSERT_EQ(run("catalog " + (d / "two.yaml").string() + " -o " + out.string(), d / "1.log"), 0)
-        << slurp(d / "1.log");
-    std::string log1 = slurp(d / "1.log");
+        << gpm::test::readAll(d / "1.log");
+    std::string log1 = gpm::test::readAll(d / "1.log");
     EXPECT_EQ(count(log1, "complete, skipped"), 0u) << log1;
     EXPECT_TRUE(fs::exists(out / "two.contact.png"));
     // The summary table: a row per item named by its matrix value, the value as a column.
-    std::string csv = slurp(out / "two.table.csv");
+    std::string csv = gpm::test::readAll(out / "two.table.csv");
     EXPECT_EQ(count(csv, "\n"), 3u) << csv; // header + 2 items
     EXPECT_EQ(csv.rfind("item,ball.radius,integrator,", 0), 0u) << csv;
     EXPECT_NE(csv.find("\nradius=0.2,0.2,pt,"), std::string::npos) << csv;
-    EXPECT_NE(slurp(out / "two.table.md").find("| radius=0.3 | 0.3 | pt |"), std::string::npos);
+    EXPECT_NE(gpm::test::readAll(out / "two.table.md").find("| radius=0.3 | 0.3 | pt |"), std::string::npos);
     EXPECT_TRUE(fs::exists(out / "radius=0.2.exr"));
 
     // Second run: both complete.
     ASSERT_EQ(run("catalog " + (d / "two.yaml").string() + " -o " + out.string(), d / "2.log"), 0);
-    EXPECT_EQ(count(slurp(d / "2.log"), "complete, skipped"), 2u) << slurp(d / "2.log");
+    EXPECT_EQ(count(gpm::test::readAll(d / "2.log"), "complete, skipped"), 2u) << gpm::test::readAll(d / "2.log");
 
     // Truncate one item's EXR and change nothing else: only that item renders again.
     std::vector<fs::path> exrs;
@@ -80,7 +74,7 @@ TEST(CatalogCommand, RerunSkipsCompleteItemsAndRedoesBrokenOnes) {
     ASSERT_EQ(exrs.size(), 2u);
     fs::resize_file(exrs[0], 100);
     ASSERT_EQ(run("catalog " + (d / "two.yaml").string() + " -o " + out.string(), d / "3.log"), 0);
-    std::string log3 = slurp(d / "3.log");
+    std::string log3 = gpm::test::readAll(d / "3.log");
     EXPECT_EQ(count(log3, "complete, skipped"), 1u) << log3;
     EXPECT_EQ(count(log3, ": done ("), 1u) << log3;
 
@@ -88,18 +82,18 @@ TEST(CatalogCommand, RerunSkipsCompleteItemsAndRedoesBrokenOnes) {
     ASSERT_EQ(run("catalog " + (d / "two.yaml").string() + " -o " + out.string() + " --spp 3",
                   d / "4.log"),
               0);
-    EXPECT_EQ(count(slurp(d / "4.log"), "complete, skipped"), 0u);
+    EXPECT_EQ(count(gpm::test::readAll(d / "4.log"), "complete, skipped"), 0u);
     fs::remove_all(d);
 }
 
 TEST(CatalogCommand, InvalidItemsAreAllReportedAndNothingRenders) {
-    fs::path d = tempDir("badcatalog");
+    fs::path d = batchDir("badcatalog");
     writeTinyScene(d);
     std::ofstream(d / "bad.yaml") << "catalog: bad\nbase: base.yaml\nmatrix:\n"
                                      "  ball.material: [glas, floor, wood]\n";
     fs::path out = d / "out";
     EXPECT_EQ(run("catalog " + (d / "bad.yaml").string() + " -o " + out.string(), d / "b.log"), 2);
-    std::string log = slurp(d / "b.log");
+    std::string log = gpm::test::readAll(d / "b.log");
     EXPECT_NE(log.find("glas"), std::string::npos) << log;
     EXPECT_NE(log.find("wood"), std::string::npos) << log;
     EXPECT_FALSE(fs::exists(out / "bad.contact.png"));
@@ -109,24 +103,24 @@ TEST(CatalogCommand, InvalidItemsAreAllReportedAndNothingRenders) {
 // The study itself is tested in-process (experiments_run_test.cpp); here the command's wiring:
 // options reach the study, the page goes to stdout, bad input exits 2.
 TEST(StudyCommand, ParsesOptionsAndWritesThePage) {
-    fs::path d = tempDir("study");
+    fs::path d = batchDir("study");
     writeTinyScene(d);
     fs::path out = d / "out";
     ASSERT_EQ(run("study " + (d / "base.yaml").string() +
                       " --methods pt --budgets 1,2 --reference-spp 4 -o " + out.string(),
                   d / "s.log"),
               0)
-        << slurp(d / "s.log");
-    std::string log = slurp(d / "s.log");
+        << gpm::test::readAll(d / "s.log");
+    std::string log = gpm::test::readAll(d / "s.log");
     EXPECT_NE(log.find("# Study: tiny"), std::string::npos) << log;
     EXPECT_NE(log.find("reference: pt 4 spp"), std::string::npos) << log;
-    EXPECT_EQ(count(slurp(out / "study.csv"), "\n"), 3u);
+    EXPECT_EQ(count(gpm::test::readAll(out / "study.csv"), "\n"), 3u);
     EXPECT_TRUE(fs::exists(out / "study.json"));
     EXPECT_EQ(run("study " + (d / "base.yaml").string() + " --methods pt,xx -o " + out.string(),
                   d / "bad.log"),
               2);
-    EXPECT_NE(slurp(d / "bad.log").find("gpm: --methods: unknown method \"xx\""), std::string::npos)
-        << slurp(d / "bad.log");
+    EXPECT_NE(gpm::test::readAll(d / "bad.log").find("gpm: --methods: unknown method \"xx\""), std::string::npos)
+        << gpm::test::readAll(d / "bad.log");
     fs::remove_all(d);
 }
 
@@ -134,15 +128,15 @@ TEST(StudyCommand, ParsesOptionsAndWritesThePage) {
 // Table 5.1 with the dissertation's times, the machine, and a measured leak finding (PM leaks,
 // GPM's right room is exactly black).
 TEST(ReproduceCommand, LeakExperimentWritesTableAndMeasuredFinding) {
-    fs::path d = tempDir("reproduce");
+    fs::path d = batchDir("reproduce");
     fs::path out = d / "out";
     ASSERT_EQ(run("reproduce -o " + out.string() + " --scale 0.1 --pt-spp 4 --scenes " +
                       std::string(GPM_SOURCE_DIR) + "/scenes/dissertation --only " +
                       "rooms_pm,rooms_gpm,rooms_pm_leak,rooms_gpm_leak,rooms_pt_leak",
                   d / "r.log"),
               0)
-        << slurp(d / "r.log");
-    std::string md = slurp(out / "results.md");
+        << gpm::test::readAll(d / "r.log");
+    std::string md = gpm::test::readAll(out / "results.md");
     EXPECT_NE(md.find("## Table 5.1"), std::string::npos) << md;
     EXPECT_NE(md.find("272.1"), std::string::npos) << "the dissertation's two-room PM time";
     EXPECT_NE(md.find("machine"), std::string::npos);

@@ -5,7 +5,7 @@
 #include "experiments/reproduce.h"
 #include "experiments/study.h"
 #include "tests/experiments/tiny_scene.h"
-#include "tests/temp_dir.h"
+#include "tests/test_util.h"
 
 #include <gtest/gtest.h>
 
@@ -18,13 +18,6 @@ using namespace gpm;
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
 
 const std::string kTinyScene = test::tinyScene(
     "{integrator: pt, width: 24, height: 24, spp: 2, threads: 2, photons: {caustic: 3000, "
@@ -149,11 +142,11 @@ TEST(DissertationSuite, LeakExperimentRunsInProcess) {
     EXPECT_NE(blocks<ResultTable>(*t51)[0]->rows[2][7], "-") << "our photon pass, measured";
     ASSERT_NE(section(r.report, "Findings"), nullptr);
 
-    std::string md = slurp(r.markdownPath);
+    std::string md = gpm::test::readAll(r.markdownPath);
     EXPECT_NE(md.find("- **Finding (PM leaks, GPM does not): holds.**"), std::string::npos) << md;
     EXPECT_NE(md.find("| rooms_gpm_leak | 0 |"), std::string::npos);
     EXPECT_TRUE(fs::exists(fs::path(r.imageDir) / "rooms_pm_leak.png"));
-    nlohmann::json j = nlohmann::json::parse(slurp(r.jsonPath));
+    nlohmann::json j = nlohmann::json::parse(gpm::test::readAll(r.jsonPath));
     ASSERT_EQ(j["findings"].size(), 1u);
     EXPECT_EQ(j["findings"][0]["verdict"], "holds");
     EXPECT_EQ(j["values"]["leak.rooms_gpm_leak"]["value"], 0.0);
@@ -162,7 +155,7 @@ TEST(DissertationSuite, LeakExperimentRunsInProcess) {
     EXPECT_EQ(j["runs"][9]["overrides"][1], "lights.point=none");
     EXPECT_EQ(j["runs"][9]["rendered"], true);
     EXPECT_EQ(j["runs"][0]["rendered"], false);
-    EXPECT_EQ(slurp(fs::path(o.outDir) / "runs.csv").substr(0, 9), "run,fig.,");
+    EXPECT_EQ(gpm::test::readAll(fs::path(o.outDir) / "runs.csv").substr(0, 9), "run,fig.,");
 }
 
 // A suite of our own on a tiny scene: PM against itself and GPM, with findings that must hold
@@ -222,10 +215,10 @@ TEST(ExperimentSuiteRun, FindingsTablesAndResume) {
     ASSERT_EQ(figures.size(), 1u);
     EXPECT_EQ(figures[0]->rows[0][1].path, "results/gpm.png");
     EXPECT_TRUE(fs::exists(d.path / "out" / "results" / "gpm.png"));
-    nlohmann::json j = nlohmann::json::parse(slurp(r.jsonPath));
+    nlohmann::json j = nlohmann::json::parse(gpm::test::readAll(r.jsonPath));
     EXPECT_EQ(j["title"], "Tiny");
     EXPECT_EQ(j["findings"][1]["verdict"], "does not hold");
-    EXPECT_NE(slurp(r.markdownPath).find("- **Finding (GPM doubles the caustic): does not hold.**"),
+    EXPECT_NE(gpm::test::readAll(r.markdownPath).find("- **Finding (GPM doubles the caustic): does not hold.**"),
               std::string::npos);
 
     // Again: both renders are read back, the values are the same.
@@ -281,9 +274,9 @@ TEST(StudyRun, RowsTablesAndReport) {
     EXPECT_EQ(quantiles[0]->rows.size(), 3u);
     EXPECT_EQ(quantiles[0]->headers, (std::vector<std::string>{"RMSE", "pt s", "pm s", "first"}));
     fs::path out(o.outDir);
-    EXPECT_EQ(slurp(out / "study.md"), r.report.toMarkdown());
-    EXPECT_EQ(slurp(out / "study.csv"), r.table.toCsv());
-    nlohmann::json j = nlohmann::json::parse(slurp(out / "study.json"));
+    EXPECT_EQ(gpm::test::readAll(out / "study.md"), r.report.toMarkdown());
+    EXPECT_EQ(gpm::test::readAll(out / "study.csv"), r.table.toCsv());
+    nlohmann::json j = nlohmann::json::parse(gpm::test::readAll(out / "study.json"));
     EXPECT_EQ(j["title"], "Study: tiny");
     EXPECT_TRUE(fs::exists(out / "study_rmse.png"));
     EXPECT_TRUE(fs::exists(out / "study_caustic_rmse.svg"));

@@ -20,7 +20,7 @@ using namespace gpm;
 namespace fs = std::filesystem;
 
 namespace {
-fs::path tempDir(const std::string& name) {
+fs::path reportDir(const std::string& name) {
     fs::path p =
         fs::temp_directory_path() / ("gpm_analysis_" + name + "_" + std::to_string(::getpid()));
     fs::remove_all(p);
@@ -57,7 +57,7 @@ TEST(Plot, LogRangeCoversDecadesOfPositiveValues) {
 }
 
 TEST(Plot, PngHasTheSizeAndTheSeriesColour) {
-    fs::path d = tempDir("plot");
+    fs::path d = reportDir("plot");
     std::vector<PlotSeries> s = {{"x", {0, 1}, {0, 1}}};
     PlotOptions o;
     o.width = 300;
@@ -96,7 +96,7 @@ TEST(Table, MarkdownAndCsvQuoteSpecialCells) {
 
 TEST(UvSphere, TriangleCountAndOutwardWindingAfterLoading) {
     EXPECT_EQ(uvSphereTriangleCount(128, 128), 32512u);
-    fs::path d = tempDir("uv");
+    fs::path d = reportDir("uv");
     writeUvSpherePly((d / "s.ply").string(), 16, 12, 0.5f);
     std::ofstream(d / "s.yaml")
         << "version: 1\nrender: {integrator: pt}\nmaterials: {g: {type: dielectric, ior: 1.5}}\n"
@@ -120,7 +120,7 @@ TEST(UvSphere, TriangleCountAndOutwardWindingAfterLoading) {
 }
 
 TEST(RunCheck, CompleteOnlyWithMatchingHashSizeAndReadableFiles) {
-    fs::path d = tempDir("runcheck");
+    fs::path d = reportDir("runcheck");
     SceneParseResult r = parseSceneText("version: 1\nrender: {integrator: pt, width: 8, height: "
                                         "6}\nlights: [{type: point, position: [0, 3, 0]}]\n",
                                         "t.yaml", d.string());

@@ -13,7 +13,7 @@
 using namespace gpm;
 
 namespace {
-struct Scene {
+struct BeamScene {
     std::vector<Photon> photons;
     std::vector<Vec3f> normals;
     HistorySet histories;
@@ -23,10 +23,10 @@ using gpm::testing::testPhoton;
 
 // Beams (disks of photons) on a floor (y = 0, lit from above) and on both sides of a
 // zero-thickness wall x = 0 (left side lit from -x, right side from +x), plus noise pairs.
-Scene makeScene(uint64_t seed, int beams) {
+BeamScene makeScene(uint64_t seed, int beams) {
     std::mt19937_64 rng(seed);
     std::uniform_real_distribution<float> u(0, 1);
-    Scene s;
+    BeamScene s;
     uint32_t beam = 0;
     auto addBeam = [&](int surface, float a, float b, float rad, int count) {
         for (int i = 0; i < count; ++i) {
@@ -56,7 +56,7 @@ Scene makeScene(uint64_t seed, int beams) {
 }
 
 struct Built {
-    Scene scene;
+    BeamScene scene;
     Clustering clustering;
     GroupedPhotonMap map;
 };
@@ -135,7 +135,7 @@ TEST(GroupedMap, SharedSearchMatchesBruteForce) {
 
 TEST(GroupedMap, ZeroThicknessWallDoesNotLeak) {
     // One beam on the left side of the wall x = 0 (lit from -x).
-    Scene s;
+    BeamScene s;
     std::mt19937_64 rng(3);
     std::uniform_real_distribution<float> u(-0.5f, 0.5f);
     for (int i = 0; i < 200; ++i) {
@@ -217,7 +217,7 @@ TEST(GroupedMap, EmptyMap) {
 TEST(GroupedMap, RegionsSplitAtBoundaries) {
     // Two overlapping beams on the floor (A around x = -0.3, B around x = +0.3, radius 0.5) with
     // different histories, so two groups whose boundaries overlap on -0.2 < x < 0.2.
-    Scene s;
+    BeamScene s;
     std::mt19937_64 rng(11);
     std::uniform_real_distribution<float> u(0, 1);
     for (int beam = 0; beam < 2; ++beam)

@@ -4,7 +4,8 @@
 #include "jobs/job_queue.h"
 #include "jobs/sqlite_job_store.h"
 #include "tests/jobs/fake_backend.h"
-#include "tests/temp_dir.h"
+#include "tests/jobs/store_test_util.h"
+#include "tests/test_util.h"
 
 #include <cstdio>
 #include <gtest/gtest.h>
@@ -16,24 +17,11 @@
 namespace fs = std::filesystem;
 using namespace gpm::jobs;
 
+using gpm::test::makeJob;
+using gpm::test::waitUntil;
+
 namespace {
 using gpm::test::TempDir;
-Job makeJob(const std::string& text, int priority = 0, const std::string& name = "job") {
-    Job j;
-    j.name = name;
-    j.priority = priority;
-    j.sceneText = text;
-    return j;
-}
-// Polls until pred() or the timeout; returns pred().
-template <class F> bool waitFor(F pred, double seconds = 10) {
-    auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-    while (std::chrono::steady_clock::now() < end) {
-        if (pred()) return true;
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    return pred();
-}
 } // namespace
 
 TEST(JobQueue, RunsAJobAndWritesItsOutputs) {
@@ -43,7 +31,7 @@ TEST(JobQueue, RunsAJobAndWritesItsOutputs) {
     JobQueue queue(store, gpm::test::fakeBackend(counters), {});
     auto id = store.insert(makeJob("width: 8\nheight: 2\nspp: 3")).first.id;
     queue.start();
-    ASSERT_TRUE(waitFor([&] { return store.get(id)->state == JobState::Succeeded; }));
+    ASSERT_TRUE(waitUntil([&] { return store.get(id)->state == JobState::Succeeded; }));
     auto job = store.get(id);
     EXPECT_EQ(job->attempts, 1);
     EXPECT_DOUBLE_EQ(job->rays, 8 * 2 * 3);
@@ -64,7 +52,7 @@ TEST(JobQueue, FailureKeepsTheReason) {
     auto bad = store.insert(makeJob("fail: yes")).first.id;
     auto unparsable = store.insert(makeJob("error: 3 went stale")).first.id;
     queue.start();
-    ASSERT_TRUE(waitFor(
+    ASSERT_TRUE(waitUntil(
         [&] { return isFinal(store.get(bad)->state) && isFinal(store.get(unparsable)->state); }));
     EXPECT_EQ(store.get(bad)->state, JobState::Failed);
     EXPECT_EQ(store.get(bad)->error, "fake render failure");
@@ -83,7 +71,7 @@ TEST(JobQueue, BoundedConcurrencyAndPriorityOrder) {
         ids.push_back(
             store.insert(makeJob("sleep: 0.05", i % 3, "p" + std::to_string(i))).first.id);
     queue.start();
-    ASSERT_TRUE(waitFor([&] {
+    ASSERT_TRUE(waitUntil([&] {
         for (auto& id : ids)
             if (store.get(id)->state != JobState::Succeeded) return false;
         return true;
@@ -106,13 +94,13 @@ TEST(JobQueue, CancelStopsTheRunningJobAndKeepsItsLog) {
     auto id = store.insert(makeJob("sleep: 30")).first.id;
     auto queuedId = store.insert(makeJob("sleep: 30")).first.id;
     queue.start();
-    ASSERT_TRUE(waitFor([&] { return store.get(id)->state == JobState::Running; }));
+    ASSERT_TRUE(waitUntil([&] { return store.get(id)->state == JobState::Running; }));
     EXPECT_EQ(queue.cancel(queuedId), JobQueue::CancelResult::Canceled);
     auto t0 = std::chrono::steady_clock::now();
     EXPECT_EQ(queue.cancel(id), JobQueue::CancelResult::Canceling);
     // The outcome, not the latency: the job ends canceled, not succeeded after its 30 s sleep
     // (the wait only catches a hang).
-    ASSERT_TRUE(waitFor([&] { return isFinal(store.get(id)->state); }, 60));
+    ASSERT_TRUE(waitUntil([&] { return isFinal(store.get(id)->state); }, 60));
     EXPECT_EQ(store.get(id)->state, JobState::Canceled);
     double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("[ metric ] cancel took %.3f s (the job sleeps 30 s)\n", dt);
@@ -136,8 +124,8 @@ TEST(JobQueue, TimeLimitFailsTheJobWithTheReason) {
     shortLimit.timeLimit = 0.1;
     auto slow2 = store.insert(shortLimit).first.id;
     queue.start();
-    ASSERT_TRUE(waitFor([&] { return isFinal(store.get(slow2)->state); }, 60));
-    ASSERT_TRUE(waitFor([&] { return isFinal(store.get(slow)->state); }, 60));
+    ASSERT_TRUE(waitUntil([&] { return isFinal(store.get(slow2)->state); }, 60));
+    ASSERT_TRUE(waitUntil([&] { return isFinal(store.get(slow)->state); }, 60));
     auto j = store.get(slow);
     EXPECT_EQ(j->state, JobState::Failed);
     EXPECT_EQ(j->error, "time limit of 0.3 s exceeded");
@@ -157,13 +145,13 @@ TEST(JobQueue, StopRequeuesTheRunningJobAndRestartFinishesIt) {
                        {});
         id = store.insert(makeJob("sleep: 2")).first.id; // outlasts a stall before stop()
         queue.start();
-        ASSERT_TRUE(waitFor([&] { return store.get(id)->state == JobState::Running; }));
+        ASSERT_TRUE(waitUntil([&] { return store.get(id)->state == JobState::Running; }));
         queue.stop();
         EXPECT_EQ(store.get(id)->state, JobState::Queued);
         EXPECT_EQ(store.get(id)->attempts, 0);
     }
     JobQueue queue(store, gpm::test::fakeBackend(std::make_shared<gpm::test::FakeCounters>()), {});
     queue.start();
-    ASSERT_TRUE(waitFor([&] { return store.get(id)->state == JobState::Succeeded; }));
+    ASSERT_TRUE(waitUntil([&] { return store.get(id)->state == JobState::Succeeded; }));
     EXPECT_EQ(store.get(id)->attempts, 1);
 }

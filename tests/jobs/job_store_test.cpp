@@ -14,7 +14,7 @@ using namespace gpm::jobs;
 
 namespace {
 using gpm::test::TempDir;
-Job makeJob(const std::string& name, int priority = 0) {
+Job namedJob(const std::string& name, int priority = 0) {
     Job j;
     j.name = name;
     j.priority = priority;
@@ -28,7 +28,7 @@ TEST(JobStore, InsertGetAndReopen) {
     std::string id;
     {
         SqliteJobStore store(dir.path.string());
-        Job j = makeJob("first", 3);
+        Job j = namedJob("first", 3);
         j.files = {"meshes/a.ply", "b.obj"};
         auto [job, created] = store.insert(j);
         EXPECT_TRUE(created);
@@ -51,7 +51,7 @@ TEST(JobStore, InsertGetAndReopen) {
 TEST(JobStore, IdempotencyKeyReturnsTheSameJob) {
     TempDir dir;
     SqliteJobStore store(dir.path.string());
-    Job j = makeJob("a");
+    Job j = namedJob("a");
     j.idempotencyKey = "key-1";
     auto [first, c1] = store.insert(j);
     auto [second, c2] = store.insert(j);
@@ -67,10 +67,10 @@ TEST(JobStore, IdempotencyKeyReturnsTheSameJob) {
 TEST(JobStore, ClaimsByPriorityThenAge) {
     TempDir dir;
     SqliteJobStore store(dir.path.string());
-    auto low1 = store.insert(makeJob("low1", 0)).first;
-    auto high = store.insert(makeJob("high", 5)).first;
-    auto low2 = store.insert(makeJob("low2", 0)).first;
-    auto mid = store.insert(makeJob("mid", 1)).first;
+    auto low1 = store.insert(namedJob("low1", 0)).first;
+    auto high = store.insert(namedJob("high", 5)).first;
+    auto low2 = store.insert(namedJob("low2", 0)).first;
+    auto mid = store.insert(namedJob("mid", 1)).first;
     std::vector<std::string> order;
     while (auto j = store.claimNext()) {
         EXPECT_EQ(j->state, JobState::Running);
@@ -91,7 +91,7 @@ TEST(JobStore, ClaimsByPriorityThenAge) {
 TEST(JobStore, ListFiltersAndPages) {
     TempDir dir;
     SqliteJobStore store(dir.path.string());
-    for (int i = 0; i < 7; ++i) store.insert(makeJob("j" + std::to_string(i)));
+    for (int i = 0; i < 7; ++i) store.insert(namedJob("j" + std::to_string(i)));
     store.claimNext();
     auto page = store.list(JobState::Queued, 4, 0);
     EXPECT_EQ(page.total, 6);
@@ -109,8 +109,8 @@ TEST(JobStore, ListFiltersAndPages) {
 TEST(JobStore, CancelQueuedOnly) {
     TempDir dir;
     SqliteJobStore store(dir.path.string());
-    auto a = store.insert(makeJob("a")).first;
-    auto b = store.insert(makeJob("b")).first;
+    auto a = store.insert(namedJob("a")).first;
+    auto b = store.insert(namedJob("b")).first;
     store.claimNext(); // a runs
     EXPECT_FALSE(store.cancelQueued(a.id, "x"));
     EXPECT_TRUE(store.cancelQueued(b.id, "by test"));
@@ -123,7 +123,7 @@ TEST(JobStore, RecoverRequeuesThenFailsPastTheAttemptLimit) {
     std::string id;
     {
         SqliteJobStore store(dir.path.string());
-        id = store.insert(makeJob("dies")).first.id;
+        id = store.insert(namedJob("dies")).first.id;
         ASSERT_TRUE(store.claimNext()); // attempt 1, then the "process dies"
     }
     for (int attempt = 2; attempt <= 3; ++attempt) {
@@ -145,7 +145,7 @@ TEST(JobStore, RecoverRequeuesThenFailsPastTheAttemptLimit) {
 TEST(JobStore, RequeueDoesNotCountTheAttempt) {
     TempDir dir;
     SqliteJobStore store(dir.path.string());
-    auto id = store.insert(makeJob("a")).first.id;
+    auto id = store.insert(namedJob("a")).first.id;
     store.claimNext();
     EXPECT_TRUE(store.requeue(id));
     EXPECT_EQ(store.get(id)->attempts, 0);
@@ -159,7 +159,7 @@ TEST(JobStore, CatalogWithItems) {
     c.name = "cuts";
     c.idempotencyKey = "cat-key";
     c.sceneText = "catalog: cuts";
-    std::vector<Job> items = {makeJob("cuts-a"), makeJob("cuts-b")};
+    std::vector<Job> items = {namedJob("cuts-a"), namedJob("cuts-b")};
     auto [cat, created] = store.insertCatalog(c, items);
     EXPECT_TRUE(created);
     EXPECT_FALSE(store.insertCatalog(c, items).second);

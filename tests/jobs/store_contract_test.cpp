@@ -3,6 +3,7 @@
 #include "jobs/job_queue.h"
 #include "tests/jobs/fake_backend.h"
 #include "tests/jobs/store_test_util.h"
+#include "tests/test_util.h"
 
 #include <gtest/gtest.h>
 
@@ -14,28 +15,16 @@
 using namespace gpm::jobs;
 using gpm::test::StoreBacking;
 
+using gpm::test::makeJob;
+using gpm::test::waitUntil;
+
 namespace {
 
-Job makeJob(const std::string& text, int priority = 0, const std::string& name = "j") {
-    Job j;
-    j.name = name;
-    j.priority = priority;
-    j.sceneText = text;
-    return j;
-}
 
 void sleepFor(double s) {
     std::this_thread::sleep_for(std::chrono::duration<double>(s));
 }
 
-template <class F> bool waitFor(F pred, double seconds = 20) {
-    auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-    while (std::chrono::steady_clock::now() < end) {
-        if (pred()) return true;
-        sleepFor(0.02);
-    }
-    return pred();
-}
 
 class StoreContract : public ::testing::TestWithParam<std::string> {
 protected:
@@ -240,7 +229,7 @@ TEST_P(StoreContract, QueueRunsJobsAndStoresTheirOutputs) {
     std::vector<std::string> ids;
     for (int i = 0; i < 8; ++i) ids.push_back(store->insert(makeJob("sleep: 0.02")).first.id);
     queue.start();
-    ASSERT_TRUE(waitFor([&] { return store->countByState()[JobState::Succeeded] == 8; }));
+    ASSERT_TRUE(waitUntil([&] { return store->countByState()[JobState::Succeeded] == 8; }));
     queue.stop();
     EXPECT_EQ(counters->renders.load(), 8);
     for (auto& id : ids) {
@@ -264,7 +253,7 @@ TEST_P(StoreContract, QueueTakesOverAJobWhoseLeaseExpired) {
     auto other = m_backing.open("b");
     JobQueue queue(*other, gpm::test::fakeBackend(counters), opt);
     queue.start();
-    ASSERT_TRUE(waitFor([&] { return store->get(id)->state == JobState::Succeeded; }));
+    ASSERT_TRUE(waitUntil([&] { return store->get(id)->state == JobState::Succeeded; }));
     queue.stop();
     auto j = store->get(id);
     EXPECT_EQ(j->attempts, 2);
@@ -283,14 +272,14 @@ TEST_P(StoreContract, CancelThroughTheStoreStopsARemoteRender) {
     JobQueue remote(*other, gpm::test::fakeBackend(std::make_shared<gpm::test::FakeCounters>()),
                     opt);
     remote.start();
-    ASSERT_TRUE(waitFor([&] { return store->get(id)->state == JobState::Running; }));
+    ASSERT_TRUE(waitUntil([&] { return store->get(id)->state == JobState::Running; }));
     QueueOptions none;
     none.workers = 0;
     JobQueue local(*store, gpm::test::fakeBackend(std::make_shared<gpm::test::FakeCounters>()),
                    none);
     EXPECT_EQ(local.cancel(id), JobQueue::CancelResult::Canceling);
     // Canceled, not succeeded after its 20 s sleep (the wait only catches a hang).
-    EXPECT_TRUE(waitFor([&] { return isFinal(store->get(id)->state); }, 60));
+    EXPECT_TRUE(waitUntil([&] { return isFinal(store->get(id)->state); }, 60));
     EXPECT_EQ(store->get(id)->state, JobState::Canceled);
     remote.stop();
 }

@@ -14,6 +14,16 @@
 
 namespace gpm::test {
 
+// A queued job of scene text `text` (what the store and queue tests submit).
+inline jobs::Job makeJob(const std::string& text, int priority = 0,
+                         const std::string& name = "job") {
+    jobs::Job j;
+    j.name = name;
+    j.priority = priority;
+    j.sceneText = text;
+    return j;
+}
+
 // URL with its database replaced by `db`.
 inline std::string withDatabase(const std::string& url, const std::string& db) {
     auto q = url.find('?');

@@ -5,6 +5,8 @@
 #include "engine/render.h"
 #include "sceneformat/parser.h"
 
+#include "tests/test_util.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,11 +15,6 @@
 #include <string>
 
 namespace gpm::test {
-
-inline bool sanitized() {
-    const char* v = std::getenv("GPM_SANITIZED");
-    return v && std::string(v) == "1";
-}
 
 // A floor under a point light with a glass ball: a small photon-mapping scene.
 inline std::string photonScene(const std::string& integrator, uint64_t caustic, uint64_t global,

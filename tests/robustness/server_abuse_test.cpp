@@ -20,16 +20,12 @@
 
 using gpm::test::ServerProcess;
 using gpm::test::TempDir;
+using gpm::test::sanitized;
 using gpm::test::waitUntil;
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
 namespace {
-
-bool sanitized() {
-    const char* v = std::getenv("GPM_SANITIZED");
-    return v && std::string(v) == "1";
-}
 
 int connectLoopback(int port) {
     int fd = ::socket(AF_INET, SOCK_STREAM, 0);

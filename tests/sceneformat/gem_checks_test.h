@@ -3,6 +3,7 @@
 #pragma once
 
 #include "sceneformat/gems/gem.h"
+#include "tests/sceneformat/scene_test_util.h"
 
 #include <gtest/gtest.h>
 
@@ -74,11 +75,7 @@ inline std::vector<FacetPlaneFit> facetPlanes(const MeshData& m) {
     return f;
 }
 
-inline double signedVolume(const MeshData& m) {
-    double v = 0;
-    for (auto& t : m.triangles) v += dot(pos(m, t[0]), cross(pos(m, t[1]), pos(m, t[2])));
-    return v / 6;
-}
+using gpm::test::signedVolume;
 
 inline Vec3d meshCentroid(const MeshData& m) {
     Vec3d c{0, 0, 0};

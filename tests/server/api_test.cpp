@@ -18,6 +18,7 @@
 namespace fs = std::filesystem;
 using nlohmann::json;
 using namespace gpm;
+using gpm::test::firstMessage;
 
 namespace {
 
@@ -51,12 +52,6 @@ struct InProcess {
 
 json body(const httplib::Result& r) {
     return json::parse(r->body, nullptr, false);
-}
-
-std::string firstMessage(const httplib::Result& r) {
-    json j = body(r);
-    if (!j.contains("errors") || j["errors"].empty()) return "";
-    return j["errors"][0].value("message", "");
 }
 
 bool waitState(httplib::Client& c, const std::string& id, const std::string& state,

@@ -23,6 +23,8 @@ namespace fs = std::filesystem;
 using gpm::test::ServerProcess;
 using gpm::test::TempDir;
 using gpm::test::waitUntil;
+using gpm::test::countOf;
+using gpm::test::firstMessage;
 
 namespace {
 
@@ -63,18 +65,6 @@ bool waitFinal(httplib::Client& c, const std::string& id, double seconds) {
             return s == "succeeded" || s == "failed" || s == "canceled";
         },
         seconds);
-}
-
-std::string firstMessage(const httplib::Result& r) {
-    json j = parse(r);
-    if (!j.contains("errors") || j["errors"].empty()) return "";
-    return j["errors"][0].value("message", "");
-}
-
-int countOf(const std::string& text, const std::string& what) {
-    int n = 0;
-    for (size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
-    return n;
 }
 
 } // namespace

@@ -19,10 +19,12 @@ namespace fs = std::filesystem;
 using gpm::test::ServerProcess;
 using gpm::test::TempDir;
 using gpm::test::waitUntil;
+using gpm::test::countOf;
+using gpm::test::sanitized;
 
 namespace {
 
-std::string scene(int w, int h, int spp, const std::string& extra = "") {
+std::string scaleScene(int w, int h, int spp, const std::string& extra = "") {
     return gpm::test::ptBoxScene(w, h, spp, "scale", extra, false);
 }
 using gpm::test::kTetraObj;
@@ -54,18 +56,6 @@ private:
     std::vector<std::string> m_args;
     pid_t m_pid = -1;
 };
-
-// Sanitizer builds render several times slower: smaller scenes keep the same timing shape.
-bool sanitized() {
-    const char* v = std::getenv("GPM_SANITIZED");
-    return v && *v && std::string(v) != "0";
-}
-
-int countOf(const std::string& s, const std::string& what) {
-    int n = 0;
-    for (size_t p = s.find(what); p != std::string::npos; p = s.find(what, p + what.size())) ++n;
-    return n;
-}
 
 class ScaleOut : public ::testing::Test {
 protected:
@@ -118,7 +108,7 @@ TEST_F(ScaleOut, TwoWorkersFinishACatalogEachJobOnceAndALateWorkerJoins) {
     // work is left when the second worker arrives (longer jobs under sanitizers, where a worker
     // also takes longer to start).
     std::ofstream(dir.path / "in" / "s.yaml")
-        << scene(32, 32, sanitized() ? 64 : 32,
+        << scaleScene(32, 32, sanitized() ? 64 : 32,
                  "  - {id: tet, type: mesh, file: meshes/tet.obj, material: wall, "
                  "transform: [{translate: [0.3, 0, 0.3]}]}\n");
     std::string seeds;
@@ -182,7 +172,7 @@ TEST_F(ScaleOut, KilledWorkersJobIsTakenOverAfterTheLease) {
     httplib::Client c("127.0.0.1", port);
     // Heavy enough (seconds) to be killed mid-render.
     // (Not scaled down under sanitizers: it must outlast the kill; the timeouts allow for it.)
-    auto r = c.Post("/v1/jobs", scene(192, 192, 256), "application/yaml");
+    auto r = c.Post("/v1/jobs", scaleScene(192, 192, 256), "application/yaml");
     ASSERT_TRUE(r);
     ASSERT_EQ(r->status, 202) << r->body;
     std::string id = json::parse(r->body)["id"];

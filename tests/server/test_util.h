@@ -3,7 +3,10 @@
 #pragma once
 
 #include "jobs/job.h"
-#include "tests/temp_dir.h"
+#include "tests/test_util.h"
+
+#include <httplib.h>
+#include <nlohmann/json.hpp>
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -25,13 +28,12 @@
 
 namespace gpm::test {
 
-template <class F> bool waitUntil(F pred, double seconds) {
-    auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-    while (std::chrono::steady_clock::now() < end) {
-        if (pred()) return true;
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    return pred();
+// The first error message of an API error reply ({"errors": [{"message": ...}]}); "" if none.
+inline std::string firstMessage(const httplib::Result& r) {
+    if (!r) return "";
+    nlohmann::json j = nlohmann::json::parse(r->body, nullptr, false);
+    if (!j.is_object() || !j.contains("errors") || j["errors"].empty()) return "";
+    return j["errors"][0].value("message", "");
 }
 
 // Runs args (args[0]: the program) in a child process with stdout and stderr in logPath.
@@ -77,13 +79,6 @@ inline std::string ptBoxScene(int w, int h, int spp, const std::string& name,
 // A closed tetrahedron in OBJ, for upload tests.
 inline const char* const kTetraObj = "v 0 0 0\nv 0.5 0 0\nv 0 0.5 0\nv 0 0 0.5\n"
                                      "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
-
-inline std::string readAll(const std::filesystem::path& p) {
-    std::ifstream f(p, std::ios::binary);
-    std::ostringstream os;
-    os << f.rdbuf();
-    return os.str();
-}
 
 // Sends `request` verbatim on a new loopback connection and returns what comes back before the
 // server closes it (or `timeout` passes). Used where an HTTP client would not send what we need.
