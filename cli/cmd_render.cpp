@@ -1,12 +1,15 @@
 // `gpm render SCENE -o DIR [--threads N] [--spp N] [--seed N] [--integrator pt|pm|gpm] [--float]
-// [--allow-paths DIR] [--max-memory-mb N] [--form summary|long]`: renders a scene (or every item
-// of a catalog) to DIR/NAME.{exr,png,stats.json,stats.md}, with a live progress bar on a terminal
-// and Ctrl-C to cancel, and prints the render's stats table.
+// [--passes N] [--time-limit S] [--target-error E] [--allow-paths DIR] [--max-memory-mb N]
+// [--form summary|long]`: renders a scene (or every item of a catalog) to
+// DIR/NAME.{exr,png,stats.json,stats.md} (and NAME.error.{svg,png} with passes), with a live
+// progress bar on a terminal, and prints the render's stats table. Progressive renders replace
+// their outputs as passes finish; Ctrl-C keeps the passes done.
 #include "cli/commands.h"
 #include "cli/signals.h"
 #include "core/files.h"
 #include "engine/memory_estimate.h"
 #include "engine/render.h"
+#include "experiments/convergence_plot.h"
 #include "experiments/stats_table.h"
 #include "sceneformat/parser.h"
 
@@ -28,6 +31,8 @@ struct RenderArgs {
     std::string outDir = ".";
     std::optional<uint32_t> threads, spp;
     std::optional<uint64_t> seed;
+    std::optional<uint32_t> passes;
+    std::optional<float> timeLimit, targetError;
     std::string integrator;
     bool floatExr = false;
     std::vector<std::string> allowPaths;
@@ -50,8 +55,18 @@ public:
             bar.resize(width, '.');
             char etaText[32] = "--";
             if (eta >= 0) std::snprintf(etaText, sizeof etaText, "%.0fs", eta);
-            std::fprintf(stderr, "\r[%s] %3.0f%% %-8s %5.1fs elapsed, ETA %s   ", bar.c_str(),
-                         p.overall * 100, p.phase.c_str(), elapsed, etaText);
+            std::string pass;
+            if (p.passesPlanned != 1) {
+                pass = " pass " + std::to_string(p.pass);
+                if (p.passesPlanned > 1) pass += "/" + std::to_string(p.passesPlanned);
+                if (p.estimatedError >= 0) {
+                    char e[32];
+                    std::snprintf(e, sizeof e, " err %.2g", p.estimatedError);
+                    pass += e;
+                }
+            }
+            std::fprintf(stderr, "\r[%s] %3.0f%% %-8s%s %5.1fs elapsed, ETA %s   ", bar.c_str(),
+                         p.overall * 100, p.phase.c_str(), pass.c_str(), elapsed, etaText);
             std::fflush(stderr);
             m_drawn = true;
         } else {
@@ -89,6 +104,9 @@ int renderOne(SceneDesc desc, const RenderArgs& a, const std::string& name,
     if (a.threads) desc.render.threads = *a.threads;
     if (a.spp) desc.render.spp = *a.spp;
     if (a.seed) desc.render.seed = *a.seed;
+    if (a.passes) desc.render.passes = *a.passes;
+    if (a.timeLimit) desc.render.timeLimit = *a.timeLimit;
+    if (a.targetError) desc.render.targetError = *a.targetError;
     if (!a.integrator.empty()) integratorFromString(a.integrator, desc.render.integrator);
     if (a.maxMemoryMb) {
         // The engine's estimate (engine/memory_estimate.h), checked before anything is allocated.
@@ -109,8 +127,21 @@ int renderOne(SceneDesc desc, const RenderArgs& a, const std::string& name,
         }
     }
     ProgressPrinter progress;
+    OutputOptions opt;
+    opt.floatExr = a.floatExr;
     RenderControl control;
     control.cancel = cancel;
+    // Progressive renders: the outputs so far, replaced atomically while it renders; Ctrl-C then
+    // ends the render with the passes done.
+    control.finishOnCancel = true;
+    control.onPass = [&](const RenderResult& partial) {
+        try {
+            writeOutputs(partial, desc, a.outDir, name, opt);
+            writeConvergencePlot(partial.stats, a.outDir, name);
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "gpm: warning: partial outputs not written: %s\n", e.what());
+        }
+    };
     control.onProgress = [&progress](const RenderProgress& p) { progress.update(p); };
     control.onLog = [&progress](LogLevel level, const std::string& msg) {
         if (level == LogLevel::Debug) return;
@@ -137,10 +168,12 @@ int renderOne(SceneDesc desc, const RenderArgs& a, const std::string& name,
         return 1;
     }
     progress.finish();
-    OutputOptions opt;
-    opt.floatExr = a.floatExr;
+    const bool interrupted = result.stats.find("passes", "stop_reason") &&
+                             result.stats.find("passes", "stop_reason")->value ==
+                                 RenderStats::Value(std::string("canceled"));
     try {
         writeOutputs(result, desc, a.outDir, name, opt);
+        writeConvergencePlot(result.stats, a.outDir, name);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "gpm: error: %s\n", e.what());
         return 1;
@@ -151,6 +184,18 @@ int renderOne(SceneDesc desc, const RenderArgs& a, const std::string& name,
     std::filesystem::path base = std::filesystem::path(a.outDir) / name;
     std::printf("\nwrote %s.exr, %s.png, %s.stats.json, %s.stats.md\n", base.c_str(), base.c_str(),
                 base.c_str(), base.c_str());
+    const int64_t passes = int64_t(result.stats.number("passes", "passes", 1));
+    if (passes > 1)
+        std::printf(
+            "%lld passes, stopped by %s; estimated relative RMSE %.3g (noise only)\n",
+            (long long)passes,
+            std::get<std::string>(result.stats.find("passes", "stop_reason")->value).c_str(),
+            result.stats.number("passes", "est_relative_rmse"));
+    if (interrupted) {
+        std::fprintf(stderr, "gpm: render canceled after %lld passes (outputs hold them)\n",
+                     (long long)passes);
+        return 130;
+    }
     return 0;
 }
 
@@ -200,6 +245,17 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--threads", args->threads, "worker threads (0 = all cores)");
     cmd->add_option("--spp", args->spp, "samples per pixel (overrides render.spp)");
     cmd->add_option("--seed", args->seed, "random seed (overrides render.seed)");
+    cmd->add_option("--passes", args->passes,
+                    "progressive passes of --spp samples each, averaged (overrides render.passes)")
+        ->check(CLI::Range(1, 1000000));
+    cmd->add_option("--time-limit", args->timeLimit,
+                    "seconds: start no pass predicted to end later (overrides render.time_limit; "
+                    "with --passes, whichever ends first)")
+        ->check(CLI::Range(0.0, 604800.0));
+    cmd->add_option("--target-error", args->targetError,
+                    "stop once the estimated relative RMSE of the image is below this (overrides "
+                    "render.target_error)")
+        ->check(CLI::Range(0.0, 1.0));
     cmd->add_option("--integrator", args->integrator,
                     "pt, pm or gpm (overrides render.integrator)");
     cmd->add_flag("--float", args->floatExr, "write 32-bit float EXR (default: half)");

@@ -4,6 +4,7 @@
 #include "experiments/study.h"
 
 #include <cstdio>
+#include <map>
 #include <memory>
 
 namespace gpm::cli {
@@ -27,8 +28,17 @@ void addStudyCommand(CLI::App& app, int& exitCode) {
         "study", "Error against time of pt, pm and gpm at rising budgets (tables and plots)");
     cmd->add_option("scene", args->scene, "scene file")->required();
     cmd->add_option("--methods", args->methods, "comma-separated: pt,pm,gpm")->delimiter(',');
-    cmd->add_option("--budgets", args->budgets, "comma-separated budget multipliers")
+    cmd->add_option("--budgets", args->budgets, "comma-separated budgets (see --budget-mode)")
         ->delimiter(',');
+    static const std::map<std::string, StudyOptions::Mode> modes = {
+        {"passes", StudyOptions::Mode::Passes},
+        {"seconds", StudyOptions::Mode::Seconds},
+        {"scaled", StudyOptions::Mode::Scaled}};
+    cmd->add_option("--budget-mode", args->mode,
+                    "passes (default): one progressive render per method, budget b = its first b "
+                    "passes; seconds: budget b = the passes done within b s; scaled: a render per "
+                    "budget with b x the samples and photons")
+        ->transform(CLI::CheckedTransformer(modes, CLI::ignore_case));
     cmd->add_option("-o,--output", args->outDir, "output folder (created if missing)");
     cmd->add_option("--reference", args->reference,
                     "reference EXR (default: a pt render cached in the output folder)");

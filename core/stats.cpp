@@ -13,6 +13,7 @@ RenderStats::RenderStats(const RenderStats& o) {
     m_entries = o.m_entries;
     m_effects = o.m_effects;
     m_warnings = o.m_warnings;
+    m_tables = o.m_tables;
 }
 
 RenderStats& RenderStats::operator=(const RenderStats& o) {
@@ -21,6 +22,7 @@ RenderStats& RenderStats::operator=(const RenderStats& o) {
     m_entries = o.m_entries;
     m_effects = o.m_effects;
     m_warnings = o.m_warnings;
+    m_tables = o.m_tables;
     return *this;
 }
 
@@ -41,8 +43,10 @@ void RenderStats::add(const std::string& section, const std::string& key, double
     std::lock_guard<std::mutex> lk(m_mutex);
     for (auto& e : m_entries)
         if (e.section == section && e.key == key) {
-            if (auto* d = std::get_if<double>(&e.value)) *d += delta;
-            else if (auto* i = std::get_if<int64_t>(&e.value)) *i += int64_t(delta);
+            if (auto* d = std::get_if<double>(&e.value))
+                *d += delta;
+            else if (auto* i = std::get_if<int64_t>(&e.value))
+                *i += int64_t(delta);
             return;
         }
     m_entries.push_back({section, key, delta, unit});
@@ -74,14 +78,30 @@ const RenderStats::Entry* RenderStats::find(const std::string& section,
     return nullptr;
 }
 
-double RenderStats::number(const std::string& section, const std::string& key,
-                           double dflt) const {
+double RenderStats::number(const std::string& section, const std::string& key, double dflt) const {
     const Entry* e = find(section, key);
     if (!e) return dflt;
     if (auto* d = std::get_if<double>(&e->value)) return *d;
     if (auto* i = std::get_if<int64_t>(&e->value)) return double(*i);
     if (auto* b = std::get_if<bool>(&e->value)) return *b ? 1.0 : 0.0;
     return dflt;
+}
+
+void RenderStats::setTable(Table table) {
+    std::lock_guard<std::mutex> lk(m_mutex);
+    for (auto& t : m_tables)
+        if (t.name == table.name) {
+            t = std::move(table);
+            return;
+        }
+    m_tables.push_back(std::move(table));
+}
+
+const RenderStats::Table* RenderStats::table(const std::string& name) const {
+    std::lock_guard<std::mutex> lk(m_mutex);
+    for (auto& t : m_tables)
+        if (t.name == name) return &t;
+    return nullptr;
 }
 
 static nlohmann::json valueToJson(const RenderStats::Value& v) {
@@ -104,6 +124,12 @@ nlohmann::json RenderStats::toJson() const {
         effects.push_back({{"name", e.name}, {"simulated", e.simulated}, {"reason", e.reason}});
     j["effects"] = effects;
     j["warnings"] = m_warnings;
+    if (!m_tables.empty()) {
+        nlohmann::json tables = nlohmann::json::object();
+        for (auto& t : m_tables)
+            tables[t.name] = {{"columns", t.columns}, {"units", t.units}, {"rows", t.rows}};
+        j["tables"] = tables;
+    }
     return j;
 }
 
@@ -115,17 +141,31 @@ RenderStats RenderStats::fromJson(const nlohmann::json& j) {
     for (auto& [section, obj] : stats.items())
         for (auto& [key, v] : obj.items()) {
             std::string unit = units.value(section + "." + key, std::string());
-            if (v.is_boolean()) s.set(section, key, v.get<bool>(), unit);
-            else if (v.is_number_integer()) s.set(section, key, v.get<int64_t>(), unit);
-            else if (v.is_number()) s.set(section, key, v.get<double>(), unit);
-            else if (v.is_string()) s.set(section, key, v.get<std::string>(), unit);
-            else s.set(section, key, v.dump(), unit);
+            if (v.is_boolean())
+                s.set(section, key, v.get<bool>(), unit);
+            else if (v.is_number_integer())
+                s.set(section, key, v.get<int64_t>(), unit);
+            else if (v.is_number())
+                s.set(section, key, v.get<double>(), unit);
+            else if (v.is_string())
+                s.set(section, key, v.get<std::string>(), unit);
+            else
+                s.set(section, key, v.dump(), unit);
         }
     const nlohmann::json effects = j.value("effects", nlohmann::json::array());
     for (auto& e : effects)
         s.effect(e.value("name", ""), e.value("simulated", false), e.value("reason", ""));
     const nlohmann::json warnings = j.value("warnings", nlohmann::json::array());
     for (auto& w : warnings) s.warn(w.get<std::string>());
+    const nlohmann::json tables = j.value("tables", nlohmann::json::object());
+    for (auto& [name, t] : tables.items()) {
+        Table table;
+        table.name = name;
+        table.columns = t.value("columns", std::vector<std::string>{});
+        table.units = t.value("units", std::vector<std::string>{});
+        table.rows = t.value("rows", std::vector<std::vector<double>>{});
+        s.setTable(std::move(table));
+    }
     return s;
 }
 
@@ -133,8 +173,10 @@ static std::string formatValue(const RenderStats::Value& v) {
     if (auto* d = std::get_if<double>(&v)) {
         char buf[64];
         double a = std::abs(*d);
-        if (a != 0 && (a >= 1e7 || a < 1e-3)) std::snprintf(buf, sizeof buf, "%.4g", *d);
-        else std::snprintf(buf, sizeof buf, "%.4f", *d);
+        if (a != 0 && (a >= 1e7 || a < 1e-3))
+            std::snprintf(buf, sizeof buf, "%.4g", *d);
+        else
+            std::snprintf(buf, sizeof buf, "%.4f", *d);
         std::string s = buf;
         // Trim trailing zeros of fixed notation for readability.
         if (s.find('.') != std::string::npos && s.find('e') == std::string::npos) {
@@ -165,6 +207,21 @@ std::string RenderStats::toMarkdown() const {
         os << "\nWarnings:\n";
         for (auto& w : m_warnings) os << "- " << w << "\n";
     }
+    for (auto& t : m_tables) {
+        os << "\n" << t.name << ":\n\n|";
+        for (size_t c = 0; c < t.columns.size(); ++c)
+            os << " " << t.columns[c]
+               << (c < t.units.size() && !t.units[c].empty() ? " (" + t.units[c] + ")" : "")
+               << " |";
+        os << "\n|";
+        for (size_t c = 0; c < t.columns.size(); ++c) os << "---|";
+        os << "\n";
+        for (auto& row : t.rows) {
+            os << "|";
+            for (double v : row) os << " " << formatValue(v) << " |";
+            os << "\n";
+        }
+    }
     return os.str();
 }
 
@@ -189,7 +246,9 @@ int64_t peakRssBytes() {
 ScopedPhase::ScopedPhase(RenderStats& stats, std::string name)
     : m_stats(stats), m_name(std::move(name)), m_start(nowSeconds()) {}
 
-ScopedPhase::~ScopedPhase() { stop(); }
+ScopedPhase::~ScopedPhase() {
+    stop();
+}
 
 double ScopedPhase::stop() {
     double dt = nowSeconds() - m_start;

@@ -17,10 +17,10 @@ public:
         std::string section; // "phases", "counts", "memory", "grouping", ...
         std::string key;     // "photon_pass_s", "rays", ...
         Value value;
-        std::string unit;    // "s", "rays", "B", "%", ""
+        std::string unit; // "s", "rays", "B", "%", ""
     };
     struct Effect {
-        std::string name;    // "spectral", "caustics", "global_map", ...
+        std::string name; // "spectral", "caustics", "global_map", ...
         bool simulated = false;
         std::string reason;
     };
@@ -32,6 +32,16 @@ public:
              const std::string& unit = "");
     void effect(const std::string& name, bool simulated, const std::string& reason);
     void warn(const std::string& message);
+    // A named table of numbers (a progressive render's convergence: one row per pass). Setting
+    // an existing name replaces it. In JSON under "tables": {name: {columns, units, rows}}.
+    struct Table {
+        std::string name;
+        std::vector<std::string> columns, units;
+        std::vector<std::vector<double>> rows;
+    };
+    void setTable(Table table);
+    const Table* table(const std::string& name) const;
+    const std::vector<Table>& tables() const { return m_tables; }
 
     const std::vector<Entry>& entries() const { return m_entries; }
     const std::vector<Effect>& effects() const { return m_effects; }
@@ -48,6 +58,7 @@ private:
     std::vector<Entry> m_entries;
     std::vector<Effect> m_effects;
     std::vector<std::string> m_warnings;
+    std::vector<Table> m_tables;
 
 public:
     RenderStats() = default;
@@ -61,6 +72,7 @@ public:
     ScopedPhase(RenderStats& stats, std::string name);
     ~ScopedPhase();
     double stop();
+
 private:
     RenderStats& m_stats;
     std::string m_name;

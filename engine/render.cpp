@@ -4,6 +4,8 @@
 
 #include "engine/integrators/integrator.h"
 #include "engine/integrators/pm/pm_integrator.h"
+#include "engine/progressive/pass_accumulator.h"
+#include "engine/progressive/pass_schedule.h"
 #include "engine/scene/scene.h"
 
 #include <tbb/global_control.h>
@@ -18,12 +20,6 @@
 namespace gpm {
 
 namespace {
-
-void appendStats(RenderStats& into, const RenderStats& from) {
-    for (auto& e : from.entries()) into.set(e.section, e.key, e.value, e.unit);
-    for (auto& e : from.effects()) into.effect(e.name, e.simulated, e.reason);
-    for (auto& w : from.warnings()) into.warn(w);
-}
 
 SpectralContext decideSpectral(const SceneDesc& desc, RenderStats& stats) {
     SpectralContext sc;
@@ -73,11 +69,69 @@ int threadsFor(const SceneDesc& d) {
     return d.render.threads > 0 ? int(d.render.threads) : tbb::this_task_arena::max_concurrency();
 }
 
+// Sections and keys summed over passes; every other entry is the last pass's.
+bool summedOverPasses(const RenderStats::Entry& e) {
+    if (e.section == "phases") return true;
+    return e.section == "counts" &&
+           (e.key == "samples" || e.key == "rays" || e.key == "nan_samples");
+}
+
+// Folds one pass's stats into the render's: sums phases and counts, keeps the rest of the last.
+void foldPassStats(RenderStats& into, const RenderStats& pass, bool first) {
+    for (auto& e : pass.entries()) {
+        const double* v = std::get_if<double>(&e.value);
+        const int64_t* i = std::get_if<int64_t>(&e.value);
+        if (!first && summedOverPasses(e) && (v || i))
+            into.add(e.section, e.key, v ? *v : double(*i), e.unit);
+        else
+            into.set(e.section, e.key, e.value, e.unit);
+    }
+    if (first) {
+        for (auto& e : pass.effects()) into.effect(e.name, e.simulated, e.reason);
+        for (auto& w : pass.warnings()) into.warn(w);
+    }
+}
+
+// No NaN/Inf pixel leaves the engine: the last line of defence (integrators drop bad samples
+// already; a non-zero count here is a bug worth seeing in the stats).
+int64_t scrubImage(Image& image) {
+    int64_t bad = 0;
+    auto scrub = [&](std::vector<Vec3f>& px) {
+        for (auto& p : px)
+            if (!isFinite(p)) {
+                p = Vec3f(0, 0, 0);
+                ++bad;
+            }
+    };
+    scrub(image.pixels);
+    for (auto& [name, layer] : image.aovs) scrub(layer);
+    return bad;
+}
+
+// What a finished (or partial) render reports beyond its passes' own stats.
+void completeStats(RenderResult& r, double t0, int threads) {
+    RenderStats& stats = r.stats;
+    stats.set("image", "nan_inf_pixels", scrubImage(r.image), "px");
+    stats.set("image", "nan_samples", int64_t(stats.number("counts", "nan_samples")), "samples");
+    const double renderS = stats.number("phases", "render_s");
+    if (renderS > 0)
+        stats.set("counts", "rays_per_s", stats.number("counts", "rays") / renderS, "rays/s");
+    stats.set("phases", "total_s", nowSeconds() - t0, "s");
+    stats.set("memory", "peak_rss", peakRssBytes(), "B");
+    stats.set("counts", "threads", int64_t(threads), "");
+}
+
+// The convergence table's columns (RenderStats "convergence"); -1 where not known yet.
+const std::vector<std::string> kConvergenceColumns = {
+    "pass", "elapsed", "pass_time", "est_rmse", "est_relative_rmse", "est_rmse_caustic"};
+const std::vector<std::string> kConvergenceUnits = {"", "s", "s", "", "", ""};
+
 } // namespace
 
 RenderResult render(const SceneDesc& desc, const RenderControl& control) {
     validate(desc);
-    double t0 = nowSeconds();
+    const double t0 = nowSeconds();
+    const double c0 = control.now();
     RenderStats pre;
     pre.set("scene", "name", desc.name);
     pre.set("scene", "integrator", std::string(toString(desc.render.integrator)));
@@ -95,11 +149,19 @@ RenderResult render(const SceneDesc& desc, const RenderControl& control) {
     // Fail early (before building) when the integrator is not in this build.
     std::unique_ptr<Integrator> integrator = makeIntegrator(desc.render.integrator);
 
+    PassBudget budget;
+    budget.passes = std::max<uint32_t>(1, desc.render.passes);
+    budget.timeLimit = desc.render.timeLimit;
+    budget.targetError = desc.render.targetError;
+    const uint32_t planned = budget.timeLimit > 0 || budget.targetError > 0 ? 0 : budget.passes;
+
     const int threads = threadsFor(desc);
+    const int W = int(desc.render.width), H = int(desc.render.height);
     tbb::task_arena arena(threads);
     RenderResult result;
     arena.execute([&] {
-        if (control.onProgress) control.onProgress({"build", 0.0, 0.0});
+        if (control.onProgress)
+            control.onProgress({"build", 0.0, 0.0, 1, planned, budget.timeLimit});
         Scene scene(desc, sc);
         pre.set("phases", "build_s", scene.buildSeconds(), "s");
         pre.set("scene", "objects", int64_t(scene.objects().size()), "");
@@ -110,30 +172,93 @@ RenderResult render(const SceneDesc& desc, const RenderControl& control) {
             control.onLog(LogLevel::Info, "scene built: " + std::to_string(scene.triangleCount()) +
                                               " triangles, " +
                                               (sc.spectral() ? "spectral" : "RGB"));
-        RenderResult r = integrator->render(scene, desc, control);
-        result.image = std::move(r.image);
-        appendStats(pre, r.stats);
-    });
-    result.stats = pre;
-    RenderStats& stats = result.stats;
 
-    // Last line of defence: no NaN/Inf pixel leaves the engine (integrators should have caught
-    // every bad sample already; a non-zero count here is a bug worth seeing in the stats).
-    int64_t badPixels = 0;
-    auto scrub = [&](std::vector<Vec3f>& px) {
-        for (auto& p : px)
-            if (!isFinite(p)) {
-                p = Vec3f(0, 0, 0);
-                ++badPixels;
+        PassSchedule schedule(budget);
+        PassAccumulator acc(W, H);
+        RenderStats stats = pre;
+        RenderStats::Table convergence{"convergence", kConvergenceColumns, kConvergenceUnits, {}};
+        StopReason stop = StopReason::None;
+        double lastError = -1, lastOutput = nowSeconds();
+        float lastScale = 1;
+        for (uint32_t p = 0;; ++p) {
+            const double start = control.now() - c0;
+            if (!schedule.startNext(start)) {
+                stop = schedule.reason();
+                break;
             }
-    };
-    scrub(result.image.pixels);
-    for (auto& [name, layer] : result.image.aovs) scrub(layer);
-    stats.set("image", "nan_inf_pixels", badPixels, "px");
-    stats.set("image", "nan_samples", int64_t(stats.number("counts", "nan_samples")), "samples");
-    stats.set("phases", "total_s", nowSeconds() - t0, "s");
-    stats.set("memory", "peak_rss", peakRssBytes(), "B");
-    stats.set("counts", "threads", int64_t(threads), "");
+            const PassInfo info = passInfo(desc.render.seed, p, desc.render.photons.alpha);
+            RenderControl passControl = control;
+            passControl.onProgress = nullptr;
+            if (control.onProgress)
+                passControl.onProgress = [&, p](const RenderProgress& in) {
+                    RenderProgress out = in;
+                    out.pass = p + 1, out.passesPlanned = planned;
+                    out.timeBudget = budget.timeLimit, out.estimatedError = lastError;
+                    const double byPass = (double(p) + in.overall) / double(budget.passes);
+                    // Real time, not control.now(): progress must not move a test's fake clock.
+                    const double byTime =
+                        budget.timeLimit > 0 ? (nowSeconds() - t0) / budget.timeLimit : 0.0;
+                    out.overall =
+                        std::clamp(planned > 0 ? byPass : std::max(byPass, byTime), 0.0, 1.0);
+                    if (in.phase == "done") return; // the render's own "done" comes last
+                    control.onProgress(out);
+                };
+            RenderResult r;
+            try {
+                r = integrator->render(scene, desc, info, passControl);
+            } catch (const RenderCanceled&) {
+                if (!control.finishOnCancel || acc.passes() == 0) throw;
+                stop = StopReason::Canceled;
+                break;
+            }
+            acc.add(r.image);
+            foldPassStats(stats, r.stats, p == 0);
+            lastScale = info.radiusScale2;
+            const double end = control.now() - c0;
+            const PassError e = acc.error(), ec = acc.error("caustic");
+            lastError = e.known ? e.relativeRmse : -1;
+            schedule.passDone(start, end, lastError);
+            convergence.rows.push_back({double(p + 1), end, end - start, e.known ? e.rmse : -1,
+                                        lastError, ec.known ? ec.rmse : -1});
+            if (control.onLog && e.known)
+                control.onLog(LogLevel::Debug, "pass " + std::to_string(p + 1) +
+                                                   ": estimated relative RMSE " +
+                                                   std::to_string(e.relativeRmse));
+            // Partial outputs at most once per onPassInterval (the last pass's are the result).
+            if (control.onPass && nowSeconds() - lastOutput >= control.onPassInterval) {
+                RenderResult partial{acc.mean(), stats};
+                partial.stats.set("passes", "passes", int64_t(acc.passes()), "passes");
+                partial.stats.set("passes", "stop_reason", std::string("running"));
+                partial.stats.setTable(convergence);
+                completeStats(partial, t0, threads);
+                control.onPass(partial);
+                lastOutput = nowSeconds();
+            }
+            if (control.canceled() && control.finishOnCancel) {
+                stop = StopReason::Canceled;
+                break;
+            }
+        }
+        result.image = acc.mean();
+        const PassError e = acc.error(), ec = acc.error("caustic");
+        stats.set("passes", "passes", int64_t(acc.passes()), "passes");
+        stats.set("passes", "passes_planned", int64_t(budget.passes), "passes");
+        stats.set("passes", "time_limit", double(budget.timeLimit), "s");
+        stats.set("passes", "target_error", double(budget.targetError), "");
+        stats.set("passes", "stop_reason", std::string(toString(stop)));
+        stats.set("passes", "radius_scale_last", std::sqrt(double(lastScale)), "");
+        if (e.known) {
+            stats.set("passes", "est_rmse", e.rmse, "");
+            stats.set("passes", "est_relative_rmse", e.relativeRmse, "");
+            if (ec.known) stats.set("passes", "est_rmse_caustic", ec.rmse, "");
+            stats.set("passes", "est_note",
+                      std::string("noise only: pixel variance across passes / passes; photon "
+                                  "bias not included"));
+        }
+        stats.setTable(convergence);
+        result.stats = std::move(stats);
+    });
+    completeStats(result, t0, threads);
     if (control.onProgress) control.onProgress({"done", 1.0, 1.0});
     return result;
 }
@@ -168,7 +293,8 @@ std::vector<RenderPassTimes> timeRenderPasses(const SceneDesc& desc,
         Scene scene(desc, sc);
         for (size_t i = 0; i < pms.size(); ++i) {
             out[i].integrator = integrators[i];
-            pms[i]->preparePass(scene, descs[i], control, out[i].prepare);
+            pms[i]->preparePass(scene, descs[i], control, out[i].prepare,
+                                passInfo(desc.render.seed, 0));
         }
         for (int r = 0; r < rounds; ++r) {
             for (RenderPassTimes& t : out) {
@@ -184,7 +310,8 @@ std::vector<RenderPassTimes> timeRenderPasses(const SceneDesc& desc,
                     RenderStats st;
                     const double t0 = nowSeconds();
                     const std::clock_t c0 = std::clock();
-                    Image img = pms[i]->renderPass(scene, descs[i], control, st, y0, y1);
+                    Image img = pms[i]->renderPass(scene, descs[i], control, st, y0, y1,
+                                                   passInfo(desc.render.seed, 0));
                     out[i].cpuSeconds.back() += double(std::clock() - c0) / CLOCKS_PER_SEC;
                     out[i].wallSeconds.back() += nowSeconds() - t0;
                     out[i].queries += st.number("photons", "queries");

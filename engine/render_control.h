@@ -12,10 +12,18 @@
 
 namespace gpm {
 
+struct RenderResult;
+
 struct RenderProgress {
     std::string phase;   // "build", "photons", "cluster", "merge", "render", ...
     double fraction = 0; // 0..1 within the phase
     double overall = 0;  // 0..1 over the whole render (best estimate)
+    // Progressive renders (render.passes, render.time_limit): the pass under way (1-based), the
+    // passes planned (0 when a time limit or target error ends the render first), the time
+    // budget (s, 0 = none) and the estimated relative RMSE after the last pass (< 0: unknown).
+    uint32_t pass = 1, passesPlanned = 1;
+    double timeBudget = 0;
+    double estimatedError = -1;
 };
 
 enum class LogLevel { Debug, Info, Warn, Error };
@@ -27,6 +35,17 @@ struct RenderControl {
     // Set to true from any thread to stop; render() then throws RenderCanceled.
     const std::atomic<bool>* cancel = nullptr;
     bool canceled() const { return cancel && cancel->load(std::memory_order_relaxed); }
+    // Called after every pass of a progressive render with the mean of the passes so far and the
+    // stats to date (convergence table included), from the rendering thread: callers write their
+    // outputs here (atomically) so a reader sees the image improve.
+    std::function<void(const RenderResult&)> onPass;
+    double onPassInterval = 1.0; // seconds between onPass calls at least (0: after every pass)
+    // With passes done, a cancel ends the render with them (stop reason "canceled") instead of
+    // throwing RenderCanceled: the CLI keeps what Ctrl-C interrupted; the job queue does not.
+    bool finishOnCancel = false;
+    // The time-limit rule's clock (seconds, any origin); null = the steady clock. Tests fake it.
+    std::function<double()> clock;
+    double now() const;
 };
 
 struct RenderCanceled : std::exception {
@@ -37,5 +56,9 @@ struct RenderResult {
     Image image; // linear Rec.709 RGB, plus AOV layers
     RenderStats stats;
 };
+
+inline double RenderControl::now() const {
+    return clock ? clock() : nowSeconds();
+}
 
 } // namespace gpm

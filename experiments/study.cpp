@@ -2,6 +2,7 @@
 #include "experiments/study.h"
 
 #include "engine/output/output.h"
+#include "engine/render.h"
 #include "experiments/batch.h"
 #include "experiments/caustic_region.h"
 #include "experiments/curves.h"
@@ -129,6 +130,99 @@ void writePlots(const StudyOptions& a, const std::vector<StudyRow>& rows, const 
     }
 }
 
+// A method's scene at budget 1 (pt: ptSpp; pm/gpm: photonUnit caustic photons, the caustic AOV).
+SceneDesc budgetScene(const StudyOptions& a, const SceneDesc& base, const std::string& m,
+                      uint64_t photonUnit, double globalRatio, uint32_t b) {
+    SceneDesc s = base;
+    s.render.integrator = kindOf(m);
+    if (m == "pt") {
+        s.render.spp = a.ptSpp * b;
+    } else {
+        s.render.photons.caustic = photonUnit * b;
+        if (a.photonSpp) s.render.spp = a.photonSpp * b;
+        s.render.photons.global = uint64_t(std::llround(globalRatio * double(photonUnit * b)));
+        if (std::find(s.render.aovs.begin(), s.render.aovs.end(), Aov::Caustic) ==
+            s.render.aovs.end())
+            s.render.aovs.push_back(Aov::Caustic);
+    }
+    return s;
+}
+
+StudyRow measuredRow(const std::string& m, uint32_t budget, uint32_t spp, uint64_t photons,
+                     double seconds, const Image& image, const Image& ref) {
+    StudyRow row;
+    row.method = m, row.budget = budget, row.spp = spp, row.photons = photons;
+    row.seconds = seconds;
+    row.rmse = gpm::rmse(image, ref);
+    row.clampedRmse = gpm::clampedRmse(image, ref);
+    row.relMse = relativeMse(image, ref);
+    row.causticRmse = NAN;
+    return row;
+}
+
+// The progressive study: per method one render in passes of budget 1's work, read after the
+// passes (or within the seconds) each budget names; its final image is written as METHOD.exr.
+bool runProgressive(const StudyOptions& a, const SceneDesc& base, uint64_t photonUnit,
+                    double globalRatio, const Image& ref, StudyResult& res,
+                    std::map<std::string, std::vector<Image>>& images) {
+    std::vector<uint32_t> budgets = a.budgets;
+    std::sort(budgets.begin(), budgets.end());
+    const bool seconds = a.mode == StudyOptions::Mode::Seconds;
+    for (const std::string& m : a.methods) {
+        SceneDesc s = budgetScene(a, base, m, photonUnit, globalRatio, 1);
+        if (seconds) {
+            s.render.passes = 1000000;
+            s.render.timeLimit = float(budgets.back());
+        } else {
+            s.render.passes = budgets.back();
+        }
+        struct Reading {
+            uint32_t passes = 0;
+            double seconds = 0;
+            Image image;
+        };
+        std::vector<Reading> readings; // one per budget, ascending
+        Reading last;
+        RenderControl c;
+        c.cancel = a.cancel;
+        c.onPassInterval = 0;
+        c.onPass = [&](const RenderResult& r) {
+            Reading now{uint32_t(r.stats.number("passes", "passes")),
+                        r.stats.number("phases", "total_s"), r.image};
+            if (seconds) {
+                // A budget of T s reads the passes done by T (the first pass if it ends later).
+                while (readings.size() < budgets.size() && now.seconds > budgets[readings.size()])
+                    readings.push_back(last.passes ? last : now);
+            } else if (readings.size() < budgets.size() && now.passes == budgets[readings.size()]) {
+                readings.push_back(now);
+            }
+            last = std::move(now);
+        };
+        RenderResult final;
+        try {
+            final = render(s, c);
+        } catch (const std::exception& e) {
+            res.error = "error: " + m + ": " + e.what();
+            return false;
+        }
+        writeOutputs(final, s, a.outDir, m);
+        while (readings.size() < budgets.size()) readings.push_back(last);
+        for (size_t i = 0; i < budgets.size(); ++i) {
+            const Reading& rd = readings[i];
+            const uint64_t photons = m == "pt" ? 0 : photonUnit * rd.passes;
+            StudyRow row = measuredRow(m, budgets[i], s.render.spp * rd.passes, photons, rd.seconds,
+                                       rd.image, ref);
+            char line[160];
+            std::snprintf(line, sizeof line, "%s at %u %s: %u passes, %.2f s, RMSE %.4g", m.c_str(),
+                          budgets[i], seconds ? "s" : "passes", rd.passes, row.seconds, row.rmse);
+            if (a.log) a.log(line);
+            res.rows.push_back(row);
+            images[m].push_back(rd.image);
+        }
+    }
+    return true;
+}
+
 } // namespace
 
 StudyResult runStudy(const StudyOptions& a) {
@@ -190,33 +284,20 @@ StudyResult runStudy(const StudyOptions& a) {
     }
 
     std::map<std::string, std::vector<Image>> images;
+    if (a.mode != StudyOptions::Mode::Scaled &&
+        !runProgressive(a, base, photonUnit, globalRatio, ref, res, images))
+        return fail(1, res.error);
     for (const std::string& m : a.methods)
         for (uint32_t b : a.budgets) {
-            SceneDesc s = base;
-            s.render.integrator = kindOf(m);
-            if (m == "pt") {
-                s.render.spp = a.ptSpp * b;
-            } else {
-                s.render.photons.caustic = photonUnit * b;
-                if (a.photonSpp) s.render.spp = a.photonSpp * b;
-                s.render.photons.global =
-                    uint64_t(std::llround(globalRatio * double(photonUnit * b)));
-                if (std::find(s.render.aovs.begin(), s.render.aovs.end(), Aov::Caustic) ==
-                    s.render.aovs.end())
-                    s.render.aovs.push_back(Aov::Caustic);
-            }
+            if (a.mode != StudyOptions::Mode::Scaled) break; // read from the passes above
+            SceneDesc s = budgetScene(a, base, m, photonUnit, globalRatio, b);
             std::string name = m + "_b" + std::to_string(b);
             BatchResult br = renderBatchItem({s, a.outDir, name, true, a.cancel}, tagged(a, name));
             if (!br.ok) return fail(1, "error: " + name + ": " + br.error);
-            StudyRow row;
-            row.method = m, row.budget = b, row.spp = s.render.spp;
-            row.photons = m == "pt" ? 0 : s.render.photons.caustic;
-            row.seconds = br.stats.number("phases", "total_s", br.wallSeconds);
+            StudyRow row =
+                measuredRow(m, b, s.render.spp, m == "pt" ? 0 : s.render.photons.caustic,
+                            br.stats.number("phases", "total_s", br.wallSeconds), br.image, ref);
             row.skipped = br.skipped;
-            row.rmse = gpm::rmse(br.image, ref);
-            row.clampedRmse = gpm::clampedRmse(br.image, ref);
-            row.relMse = relativeMse(br.image, ref);
-            row.causticRmse = NAN;
             char line[160];
             std::snprintf(line, sizeof line, "%s: %.2f s, RMSE %.4g%s", name.c_str(), row.seconds,
                           row.rmse, br.skipped ? " (stored)" : "");
@@ -257,10 +338,20 @@ StudyResult runStudy(const StudyOptions& a) {
     std::string intro =
         "Scene " + a.scene + " at scale " + fmtNumber(a.scale, 6) + " (" +
         std::to_string(base.render.width) + "x" + std::to_string(base.render.height) +
-        "); reference: " + res.referenceNote + ". Budget b: pt " + std::to_string(a.ptSpp) +
-        "·b spp; pm/gpm " + std::to_string(photonUnit) + "·b caustic photons at " +
-        (a.photonSpp ? std::to_string(a.photonSpp) + "·b" : std::to_string(base.render.spp)) +
-        " spp.";
+        "); reference: " + res.referenceNote + ". " +
+        (a.mode == StudyOptions::Mode::Scaled
+             ? "Budget b: pt " + std::to_string(a.ptSpp) + "·b spp; pm/gpm " +
+                   std::to_string(photonUnit) + "·b caustic photons at " +
+                   (a.photonSpp ? std::to_string(a.photonSpp) + "·b"
+                                : std::to_string(base.render.spp)) +
+                   " spp."
+             : "Progressive: one render per method in passes of pt " + std::to_string(a.ptSpp) +
+                   " spp, pm/gpm " + std::to_string(photonUnit) + " caustic photons at " +
+                   std::to_string(a.photonSpp ? a.photonSpp : base.render.spp) +
+                   " spp; budget b is " +
+                   (a.mode == StudyOptions::Mode::Passes ? "its first b passes"
+                                                         : "the passes done within b seconds") +
+                   " (docs/progressive.md).");
     if (causticMask)
         intro += " Caustic region: " + std::to_string(causticMask->count()) +
                  " px where the caustic layer exceeds 5% of its 99.9th percentile" +

@@ -3,7 +3,8 @@
 // resumable like `gpm catalog`.
 //
 // Budget b: pt renders b × ptSpp samples per pixel; pm and gpm store b × photons caustic photons
-// (the global map scaled by the same factor) at the scene's spp, or at b × photonSpp. Without a
+// (the global map scaled by the same factor) at the scene's spp, or at b × photonSpp; or, in a
+// progressive study, b passes (or b seconds of passes) of budget 1's work. Without a
 // reference file the reference is a pt render at referenceSpp, cached in the output folder
 // (reused while the scene is unchanged).
 #pragma once
@@ -34,6 +35,12 @@ struct StudyOptions {
     std::optional<uint32_t> threads;
     std::vector<std::string> allowPaths;
     bool causticFocus = false; // caustic region: only its largest connected part (one focus)
+    // Progressive (docs/progressive.md): one render per method in passes of budget 1's work,
+    // read at its pass boundaries, instead of a render per budget. Passes: budget b is the mean
+    // of the first b passes; Seconds: budget b is the mean of the passes done within b seconds
+    // (the render's own clock, from the start of its scene build).
+    enum class Mode { Scaled, Passes, Seconds };
+    Mode mode = Mode::Passes;
     std::function<void(const std::string&)> log; // progress lines; may be empty
     const std::atomic<bool>* cancel = nullptr;
 };

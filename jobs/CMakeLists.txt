@@ -9,6 +9,6 @@ else()
 endif()
 if(JOBS_SOURCES)
   target_include_directories(jobs PUBLIC ${PROJECT_SOURCE_DIR})
-  target_link_libraries(jobs PUBLIC engine sceneformat nlohmann_json::nlohmann_json
+  target_link_libraries(jobs PUBLIC engine sceneformat experiments nlohmann_json::nlohmann_json
     PRIVATE SQLite::SQLite3 PkgConfig::LIBPQ spdlog::spdlog)
 endif()

@@ -1,6 +1,8 @@
 // Binds RenderBackend to sceneformat's parser and the engine (kept apart so tests link fakes).
 #include "jobs/backend.h"
 
+#include "experiments/convergence_plot.h"
+
 namespace gpm::jobs {
 
 RenderBackend engineBackend() {
@@ -15,7 +17,10 @@ RenderBackend engineBackend() {
     b.printScene = [](const SceneDesc& s) { return gpm::printScene(s); };
     b.render = [](const SceneDesc& s, const RenderControl& c) { return gpm::render(s, c); };
     b.writeOutputs = [](const RenderResult& r, const SceneDesc& s, const std::string& dir,
-                        const std::string& name) { gpm::writeOutputs(r, s, dir, name); };
+                        const std::string& name) {
+        gpm::writeOutputs(r, s, dir, name);
+        writeConvergencePlot(r.stats, dir, name); // NAME.error.{svg,png} with passes
+    };
     return b;
 }
 

@@ -301,24 +301,44 @@ void JobQueue::runJob(Job job) {
         control.cancel = &running->cancel;
         control.onProgress = [r = running.get()](const RenderProgress& p) {
             std::lock_guard lk(r->mutex);
+            // A progressive render says its pass: "render pass 3/16" ("render pass 3" on a
+            // time budget).
             r->phase = p.phase;
+            if (p.passesPlanned != 1 && p.phase != "done")
+                r->phase += " pass " + std::to_string(p.pass) +
+                            (p.passesPlanned > 1 ? "/" + std::to_string(p.passesPlanned) : "");
             r->fraction = p.overall;
             r->dirty = true;
         };
         control.onLog = [&](LogLevel level, const std::string& msg) {
             log(std::string("[") + levelName(level) + "] " + msg);
         };
-        RenderResult result = m_backend.render(*parsed.scene, control);
-        seconds = steadyNow() - t0;
-        rays = result.stats.number("counts", "rays", 0);
-        m_backend.writeOutputs(result, *parsed.scene, dir, kOutputName);
-        if (!m_store.filesAreLocal()) {
-            // The outputs go into the store: the server (maybe on another host) reads them there.
+        // The outputs go into the store when it is not local: the server (maybe on another
+        // host) reads them there.
+        auto publish = [&] {
+            if (m_store.filesAreLocal()) return;
             for (const char* f : {kExrFile, kPreviewFile, kStatsJsonFile, kStatsMdFile}) {
                 std::string data;
                 if (readFile((fs::path(dir) / f).string(), data))
                     m_store.putArtifact("jobs/" + job.id + "/" + f, data);
             }
+        };
+        // A progressive render's outputs so far, replaced (write then rename) as passes finish:
+        // the job's preview improves while it runs.
+        control.onPass = [&](const RenderResult& partial) {
+            try {
+                m_backend.writeOutputs(partial, *parsed.scene, dir, kOutputName);
+                publish();
+            } catch (const std::exception& e) {
+                log(std::string("[warn] partial outputs not written: ") + e.what());
+            }
+        };
+        RenderResult result = m_backend.render(*parsed.scene, control);
+        seconds = steadyNow() - t0;
+        rays = result.stats.number("counts", "rays", 0);
+        m_backend.writeOutputs(result, *parsed.scene, dir, kOutputName);
+        publish();
+        if (!m_store.filesAreLocal()) {
             std::error_code ec;
             fs::remove_all(dir, ec);
         }

@@ -72,6 +72,10 @@ std::string printScene(const SceneDesc& s) {
     o << "  width: " << r.width << "\n  height: " << r.height << "\n  spp: " << r.spp << "\n";
     o << "  max_depth: " << r.maxDepth << "\n  seed: " << r.seed << "\n  threads: " << r.threads
       << "\n";
+    // Progressive keys only when set: a one-pass scene prints (and hashes) as it always did.
+    if (r.passes != 1) o << "  passes: " << r.passes << "\n";
+    if (r.timeLimit != 0) o << "  time_limit: " << fmtNum(r.timeLimit) << "\n";
+    if (r.targetError != 0) o << "  target_error: " << fmtNum(r.targetError) << "\n";
     o << "  spectral: " << toString(r.spectral) << "\n";
     // Sections the integrator ignores are printed only with the keys the source gave, so the
     // "ignored for this integrator" list survives a round trip.
@@ -95,14 +99,17 @@ std::string printScene(const SceneDesc& s) {
         o << "  " << name << ":\n";
         for (auto& kv : out) o << "    " << kv.first << ": " << kv.second << "\n";
     };
-    section("photons", r.integrator != IntegratorKind::Pt,
-            {{"caustic", std::to_string(r.photons.caustic)},
-             {"global", std::to_string(r.photons.global)},
-             {"nearest", std::to_string(r.photons.nearest)},
-             {"max_radius", fmtNum(r.photons.maxRadius)},
-             {"kernel", toString(r.photons.kernel)},
-             {"final_gather", std::to_string(r.photons.finalGather)},
-             {"pixel_reuse", fmtNum(r.photons.pixelReuse)}});
+    std::vector<std::pair<std::string, std::string>> pk = {
+        {"caustic", std::to_string(r.photons.caustic)},
+        {"global", std::to_string(r.photons.global)},
+        {"nearest", std::to_string(r.photons.nearest)},
+        {"max_radius", fmtNum(r.photons.maxRadius)},
+        {"kernel", toString(r.photons.kernel)},
+        {"final_gather", std::to_string(r.photons.finalGather)},
+        {"pixel_reuse", fmtNum(r.photons.pixelReuse)}};
+    // Only when set: a scene without it prints (and hashes) as before passes existed.
+    if (r.photons.alpha != PhotonSettings{}.alpha) pk.push_back({"alpha", fmtNum(r.photons.alpha)});
+    section("photons", r.integrator != IntegratorKind::Pt, pk);
     const GroupingSettings& g = r.grouping;
     // An empty maps list is not valid input: a scene grouping nothing prints no maps key.
     std::string maps = g.groupCaustic && g.groupGlobal ? "[caustic, global]"

@@ -24,16 +24,19 @@ const char* toString(SpectralMode m);
 const char* toString(KernelKind k);
 
 struct PhotonSettings {
-    uint64_t caustic = 200000;  // photons stored in the caustic map
-    uint64_t global = 100000;   // photons stored in the global map; 0 disables it
-    uint32_t nearest = 50;      // N nearest photons per estimate
-    float maxRadius = 0.0f;     // 0 = no cap
+    uint64_t caustic = 200000; // photons stored in the caustic map
+    uint64_t global = 100000;  // photons stored in the global map; 0 disables it
+    uint32_t nearest = 50;     // N nearest photons per estimate
+    float maxRadius = 0.0f;    // 0 = no cap
     KernelKind kernel = KernelKind::Silverman;
-    uint32_t finalGather = 0;   // gather rays per query; 0 = read the global map directly
+    uint32_t finalGather = 0; // gather rays per query; 0 = read the global map directly
     // The samples of one pixel share a photon estimate made within this share of its radius, on
     // the same facet and side (and, for grouped maps, the same struck groups); 0 = every sample
     // makes its own (docs/photon-mapping.md, "pixel reuse").
     float pixelReuse = 0.1f;
+    // Progressive passes shrink each estimate's squared radius by (i + alpha) / (i + 1) from
+    // pass to pass (Knaus & Zwicker 2011); 1 keeps it (the passes then share one bias).
+    float alpha = 2.0f / 3.0f;
     bool operator==(const PhotonSettings&) const = default;
 };
 
@@ -42,8 +45,8 @@ struct GroupingSettings {
     float validFraction = 0.9f;
     float simplifyStep = 0.05f;
     float boundaryM = 1.25f;
-    bool groupCaustic = true;  // grouping.maps contains "caustic"
-    bool groupGlobal = false;  // grouping.maps contains "global"
+    bool groupCaustic = true; // grouping.maps contains "caustic"
+    bool groupGlobal = false; // grouping.maps contains "global"
     bool operator==(const GroupingSettings&) const = default;
 };
 
@@ -56,7 +59,13 @@ struct RenderSettings {
     uint32_t spp = 16;
     uint32_t maxDepth = 10;
     uint64_t seed = 1;
-    uint32_t threads = 0;  // 0 = all cores
+    uint32_t threads = 0; // 0 = all cores
+    // Progressive rendering (docs/progressive.md): independent passes of `spp` samples each,
+    // averaged; it stops after `passes`, before a pass predicted to end past `timeLimit` seconds
+    // (0 = none), or once the estimated relative RMSE is below `targetError` (0 = none).
+    uint32_t passes = 1;
+    float timeLimit = 0;
+    float targetError = 0;
     SpectralMode spectral = SpectralMode::Auto;
     PhotonSettings photons;
     GroupingSettings grouping;
@@ -76,13 +85,13 @@ struct CameraDesc {
 struct IorDesc {
     enum class Kind { Constant, Cauchy, Sellmeier };
     Kind kind = Kind::Constant;
-    std::string preset;              // preset name if one was used ("" otherwise), for printing
-    double constant = 1.5;           // Kind::Constant
-    std::vector<double> cauchy;      // A, B[, C...]: n = A + B/λ² + C/λ⁴, λ in µm
-    std::vector<double> sellmeierB;  // n² = 1 + Σ Bᵢλ²/(λ² − Cᵢ), λ in µm, Cᵢ in µm²
+    std::string preset;             // preset name if one was used ("" otherwise), for printing
+    double constant = 1.5;          // Kind::Constant
+    std::vector<double> cauchy;     // A, B[, C...]: n = A + B/λ² + C/λ⁴, λ in µm
+    std::vector<double> sellmeierB; // n² = 1 + Σ Bᵢλ²/(λ² − Cᵢ), λ in µm, Cᵢ in µm²
     std::vector<double> sellmeierC;
     bool dispersive() const { return kind != Kind::Constant; }
-    double eval(double lambdaNm) const;  // defined in sceneformat/ior.cpp
+    double eval(double lambdaNm) const; // defined in sceneformat/ior.cpp
     bool operator==(const IorDesc&) const = default;
 };
 
@@ -92,9 +101,9 @@ const char* toString(MaterialType t);
 struct MaterialDesc {
     std::string name;
     MaterialType type = MaterialType::Matte;
-    Vec3f color{0.5f, 0.5f, 0.5f};  // matte albedo / mirror reflectance / dielectric tint (1)
-    IorDesc ior;                    // dielectric only
-    Vec3f absorption{0, 0, 0};      // Beer-Lambert coefficient per scene unit, dielectric only
+    Vec3f color{0.5f, 0.5f, 0.5f}; // matte albedo / mirror reflectance / dielectric tint (1)
+    IorDesc ior;                   // dielectric only
+    Vec3f absorption{0, 0, 0};     // Beer-Lambert coefficient per scene unit, dielectric only
     bool operator==(const MaterialDesc&) const = default;
 };
 
@@ -103,15 +112,15 @@ const char* toString(LightType t);
 
 struct LightDesc {
     LightType type = LightType::Point;
-    Vec3f color{1, 1, 1};          // per-channel scale (or radiance for environment)
+    Vec3f color{1, 1, 1};             // per-channel scale (or radiance for environment)
     std::optional<float> temperature; // black body in kelvin, replaces color when set
-    float power = 1.0f;            // emitted flux in watts (not environment)
-    Vec3f center{0, 0, 0};         // area
-    Vec3f size{1, 1, 0};           // area: x = width, y = height (z unused)
-    Vec3f normal{0, -1, 0};        // area: emitting side
-    Vec3f position{0, 0, 0};       // point, spot
-    Vec3f direction{0, -1, 0};     // spot
-    float angle = 30.0f;           // spot half-angle, degrees
+    float power = 1.0f;               // emitted flux in watts (not environment)
+    Vec3f center{0, 0, 0};            // area
+    Vec3f size{1, 1, 0};              // area: x = width, y = height (z unused)
+    Vec3f normal{0, -1, 0};           // area: emitting side
+    Vec3f position{0, 0, 0};          // point, spot
+    Vec3f direction{0, -1, 0};        // spot
+    float angle = 30.0f;              // spot half-angle, degrees
     bool operator==(const LightDesc&) const = default;
 };
 
@@ -136,36 +145,36 @@ const char* toString(GemCut c);
 
 // Gem proportions, as fractions of the girdle diameter (width for fancy cuts) and degrees.
 struct GemProportions {
-    float table = 0.56f;         // table width / diameter
-    float crownAngle = 34.5f;    // degrees
+    float table = 0.56f;      // table width / diameter
+    float crownAngle = 34.5f; // degrees
     float pavilionAngle = 40.75f;
-    float girdle = 0.02f;        // girdle thickness / diameter
-    float star = 0.55f;          // star facet length, share of the crown from table to girdle
-    float lowerHalf = 0.8f;      // lower half length, share of the pavilion depth
-    float culet = 0.0f;          // culet width / diameter; 0 = pointed
-    float corner = 0.15f;        // emerald: cut-corner leg / width (scene key `corner`)
+    float girdle = 0.02f;   // girdle thickness / diameter
+    float star = 0.55f;     // star facet length, share of the crown from table to girdle
+    float lowerHalf = 0.8f; // lower half length, share of the pavilion depth
+    float culet = 0.0f;     // culet width / diameter; 0 = pointed
+    float corner = 0.15f;   // emerald: cut-corner leg / width (scene key `corner`)
     bool operator==(const GemProportions&) const = default;
 };
 
 struct GemDesc {
     GemCut cut = GemCut::Brilliant;
-    float diameter = 1.0f;       // girdle width
-    float ratio = 1.0f;          // length / width (emerald, pear)
+    float diameter = 1.0f; // girdle width
+    float ratio = 1.0f;    // length / width (emerald, pear)
     GemProportions proportions;
-    uint32_t girdleFacets = 0;   // 0 = cut default (brilliant, pear: 16 flat segments; emerald: 8)
+    uint32_t girdleFacets = 0; // 0 = cut default (brilliant, pear: 16 flat segments; emerald: 8)
     bool operator==(const GemDesc&) const = default;
 };
 
 struct ObjectDesc {
-    std::string id;              // optional, for catalogs
+    std::string id; // optional, for catalogs
     ObjectType type = ObjectType::Quad;
-    std::string material;        // name in SceneDesc::materials
-    uint32_t materialIndex = 0;  // index into SceneDesc::materials
+    std::string material;                   // name in SceneDesc::materials
+    uint32_t materialIndex = 0;             // index into SceneDesc::materials
     std::vector<std::string> transformText; // transform as written, for printing back
-    Mat4 transform;              // already applied to `mesh`
+    Mat4 transform;                         // already applied to `mesh`
     // Source parameters, kept for printing back and for stats.
-    GemDesc gem;                 // Gem
-    std::string file;            // Mesh: path as written; resolvedFile: absolute
+    GemDesc gem;      // Gem
+    std::string file; // Mesh: path as written; resolvedFile: absolute
     std::string resolvedFile;
     std::array<Vec3f, 4> quad{}; // Quad
     Vec3f center{0, 0, 0};       // Sphere
@@ -178,7 +187,7 @@ struct ObjectDesc {
 
 struct SceneDesc {
     std::string name = "scene";
-    std::string sourceFile;      // path of the scene file ("" for in-memory)
+    std::string sourceFile; // path of the scene file ("" for in-memory)
     RenderSettings render;
     CameraDesc camera;
     std::vector<MaterialDesc> materials;

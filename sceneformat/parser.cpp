@@ -36,11 +36,11 @@ namespace {
 
 const std::vector<std::string> kTopKeys = {"version",   "name",   "render", "camera",
                                            "materials", "lights", "objects"};
-const std::vector<std::string> kRenderKeys = {"integrator", "width",    "height",  "spp",
-                                              "max_depth",  "seed",     "threads", "spectral",
-                                              "photons",    "grouping", "aovs"};
-const std::vector<std::string> kPhotonKeys = {"caustic", "global",       "nearest",    "max_radius",
-                                              "kernel",  "final_gather", "pixel_reuse"};
+const std::vector<std::string> kRenderKeys = {
+    "integrator", "width",   "height",   "spp",  "max_depth", "seed",       "threads",
+    "spectral",   "photons", "grouping", "aovs", "passes",    "time_limit", "target_error"};
+const std::vector<std::string> kPhotonKeys = {
+    "caustic", "global", "nearest", "max_radius", "kernel", "final_gather", "pixel_reuse", "alpha"};
 const std::vector<std::string> kGroupingKeys = {"min_photons", "valid_fraction", "simplify_step",
                                                 "boundary_m", "maps"};
 const std::vector<std::string> kIntegrators = {"gpm", "pm", "pt"};
@@ -72,6 +72,8 @@ void parsePhotons(const YAML::Node& n, Reader& rd, PhotonSettings& p) {
         rd.readU32(v, base + ".final_gather", p.finalGather, 0, 65536);
     if (rebind(v, Reader::get(n, "pixel_reuse")).IsDefined())
         rd.readFloat(v, base + ".pixel_reuse", p.pixelReuse, Range::closed(0, 1));
+    if (rebind(v, Reader::get(n, "alpha")).IsDefined())
+        rd.readFloat(v, base + ".alpha", p.alpha, {0, 1, true, false});
 }
 
 void parseGrouping(const YAML::Node& n, Reader& rd, GroupingSettings& g) {
@@ -132,6 +134,12 @@ void parseRender(const YAML::Node& n, Reader& rd, SceneDesc& s) {
         rd.readUInt(v, "render.seed", r.seed, 0, UINT64_MAX);
     if (rebind(v, Reader::get(n, "threads")).IsDefined())
         rd.readU32(v, "render.threads", r.threads, 0, 1024);
+    if (rebind(v, Reader::get(n, "passes")).IsDefined())
+        rd.readU32(v, "render.passes", r.passes, 1, 1000000);
+    if (rebind(v, Reader::get(n, "time_limit")).IsDefined())
+        rd.readFloat(v, "render.time_limit", r.timeLimit, Range::closed(0, 7 * 24 * 3600));
+    if (rebind(v, Reader::get(n, "target_error")).IsDefined())
+        rd.readFloat(v, "render.target_error", r.targetError, Range::closed(0, 1));
     if (rebind(v, Reader::get(n, "spectral")).IsDefined()) {
         int m = rd.readEnum(v, "render.spectral", kSpectral);
         if (m >= 0) r.spectral = SpectralMode(m);

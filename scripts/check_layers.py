@@ -34,7 +34,8 @@ ENGINE_ALLOWED = {
     "photon_map": {"spectral", "materials", "lights", "camera", "scene", "control"},
     "grouping": {"spectral", "materials", "lights", "camera", "scene", "photon_map", "control"},
     "integrators": {"spectral", "materials", "lights", "camera", "scene", "photon_map",
-                    "grouping", "control", "output"},
+                    "grouping", "control", "output", "progressive"},
+    "progressive": {"control"},  # engine/progressive/: passes, their mean and error, when to stop
     "control": set(),  # engine/render_control.h
     "memory": {"photon_map"},  # engine/memory_estimate.*
     "render": None,  # engine/render.* may include all of the engine

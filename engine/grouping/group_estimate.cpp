@@ -310,8 +310,9 @@ bool GroupedPhotonMap::gatherWeighted(QueryContext& ctx, const Vec3f& p, const V
         std::vector<GatheredPhoton>& found = out.lambertian ? qc.m_found : out.photons;
         gatherFrom(qc, large, p, k, maxDist2, found);
         if (!found.empty()) {
-            const float r2 = estimateRadius2Of(found, k, maxDist2);
-            const bool exhausted = found.size() < k && !(maxDist2 < INFINITY);
+            const float scale2 = ctx.radiusScale2;
+            const float r2 = estimateRadius2Of(found, k, maxDist2) * (scale2 < 1 ? scale2 : 1.0f);
+            const bool exhausted = scale2 >= 1 && found.size() < k && !(maxDist2 < INFINITY);
             out.radius2 = r2;
             // A Lambertian receiver's photons are summed below and dropped: no weights to keep.
             const bool keepWeights = !out.lambertian;

@@ -3,8 +3,9 @@
 // and following specular chains from the camera.
 #pragma once
 
-#include "engine/render_control.h"
 #include "core/rng.h"
+#include "engine/progressive/pass.h"
+#include "engine/render_control.h"
 #include "engine/scene/interior.h"
 #include "engine/scene/scene.h"
 #include "engine/spectral/spectrum.h"
@@ -19,9 +20,10 @@ namespace gpm {
 class Integrator {
 public:
     virtual ~Integrator() = default;
-    // The Scene carries the colour mode (scene.spectral()). Throws RenderCanceled when
-    // control.cancel is set.
-    virtual RenderResult render(const Scene& scene, const SceneDesc& desc,
+    // One pass of a render (engine/progressive/pass.h): its photons and camera samples from
+    // pass.seed, its photon estimates over disks shrunk by pass.radiusScale2. The Scene carries
+    // the colour mode (scene.spectral()). Throws RenderCanceled when control.cancel is set.
+    virtual RenderResult render(const Scene& scene, const SceneDesc& desc, const PassInfo& pass,
                                 const RenderControl& control) = 0;
 };
 

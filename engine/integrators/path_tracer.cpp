@@ -87,7 +87,7 @@ PathSample tracePath(const Scene& scene, Ray ray, SampledWavelengths& wl, Rng& r
     return out;
 }
 
-RenderResult PathTracer::render(const Scene& scene, const SceneDesc& desc,
+RenderResult PathTracer::render(const Scene& scene, const SceneDesc& desc, const PassInfo& pass,
                                 const RenderControl& control) {
     RenderResult result;
     RenderStats& stats = result.stats;
@@ -95,7 +95,7 @@ RenderResult PathTracer::render(const Scene& scene, const SceneDesc& desc,
     PathTracerSettings st;
     st.spp = std::max<uint32_t>(1, desc.render.spp);
     st.maxDepth = desc.render.maxDepth;
-    st.seed = desc.render.seed;
+    st.seed = pass.seed;
     const int W = int(desc.render.width), H = int(desc.render.height);
 
     // AOVs the path tracer can produce; the others are reported, not faked.

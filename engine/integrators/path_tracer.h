@@ -29,7 +29,7 @@ PathSample tracePath(const Scene& scene, Ray ray, SampledWavelengths& wl, Rng& r
 
 class PathTracer final : public Integrator {
 public:
-    RenderResult render(const Scene& scene, const SceneDesc& desc,
+    RenderResult render(const Scene& scene, const SceneDesc& desc, const PassInfo& pass,
                         const RenderControl& control) override;
 };
 

@@ -15,6 +15,9 @@ struct EstimateSettings {
     uint32_t nearest = 50;
     float maxRadius = 0; // 0 = no cap
     KernelKind kernel = KernelKind::Silverman;
+    // Progressive passes shrink the estimate disk: its squared radius is this share of the
+    // k-nearest (or group) disk; only photons inside it count (PassInfo::radiusScale2).
+    float radiusScale2 = 1;
 };
 
 struct RadianceEstimate {
@@ -70,21 +73,24 @@ inline float estimateRadius2Of(const std::vector<GatheredPhoton>& photons, uint3
     for (const GatheredPhoton& g : photons) far2 = std::max(far2, g.d2);
     return estimateRadius2(photons.size(), k, far2, maxDist2);
 }
+// radiusScale2 < 1 (a later progressive pass): the disk shrinks to that share, and the photons
+// outside it do not count.
 template <typename Bsdf>
 RadianceEstimate estimateFromPhotons(const std::vector<GatheredPhoton>& photons, uint32_t k,
                                      float maxDist2, float powerScale, const Vec3f& n,
-                                     KernelKind kernel, Bsdf&& bsdf) {
+                                     KernelKind kernel, Bsdf&& bsdf, float radiusScale2 = 1) {
     RadianceEstimate est;
     est.found = uint32_t(photons.size());
     if (photons.empty()) return est;
     est.radius2 = estimateRadius2Of(photons, k, maxDist2);
+    if (radiusScale2 < 1) est.radius2 *= radiusScale2;
     if (!(est.radius2 > 0)) return est; // all photons exactly at the query point: no area
     // An exhausted search (fewer than k photons and no cap: every photon the lookup can return
     // is here) has no unseen photon beyond the farthest; the farthest is then counted too, at
     // the kernel's mean weight over the disk 1 / (π r²), instead of being dropped (which loses
     // 1/n of a small group's flux; docs/gpm.md, decision 8).
-    const bool exhausted =
-        photons.size() < k && !(maxDist2 < std::numeric_limits<float>::infinity());
+    const bool exhausted = radiusScale2 >= 1 && photons.size() < k &&
+                           !(maxDist2 < std::numeric_limits<float>::infinity());
     Vec3f sum(0, 0, 0);
     for (const GatheredPhoton& g : photons) {
         Vec3f wi = g.photon->incident();
@@ -131,6 +137,7 @@ RadianceEstimate estimateRadiance(const PhotonLookup& lookup, QueryContext& ctx,
     if (lookup.empty() || s.nearest == 0) return {};
     WeightedGather& weighted = ctx.weighted;
     weighted.lambertian = constantBsdf;
+    ctx.radiusScale2 = s.radiusScale2;
     float maxD2 =
         s.maxRadius > 0 ? s.maxRadius * s.maxRadius : std::numeric_limits<float>::infinity();
     if (lookup.gatherWeighted(ctx, p, n, s.nearest, maxD2, s.kernel, weighted))
@@ -138,7 +145,7 @@ RadianceEstimate estimateRadiance(const PhotonLookup& lookup, QueryContext& ctx,
     std::vector<GatheredPhoton>& gathered = ctx.gathered;
     lookup.gather(ctx, p, n, s.nearest, maxD2, gathered);
     RadianceEstimate e = estimateFromPhotons(gathered, s.nearest, maxD2, lookup.powerScale(), n,
-                                             s.kernel, std::forward<Bsdf>(bsdf));
+                                             s.kernel, std::forward<Bsdf>(bsdf), s.radiusScale2);
     if (e.used > 0 && e.radius2 > 0) {
         e.coverage = lookup.kernelCoverage(ctx, p, n, e.radius2, s.kernel);
         if (e.coverage > 0 && e.coverage < 1) e.radiance = e.radiance / e.coverage;

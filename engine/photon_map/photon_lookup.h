@@ -56,6 +56,9 @@ public:
     // nearestWithHint. The render loop resets it at the start of every tile row.
     float searchHint2 = 0;
     void resetSearchHint() { searchHint2 = 0; }
+    // The estimate disk's squared-radius share for this query (EstimateSettings::radiusScale2,
+    // set by estimateRadiance): a lookup that weights its photons itself shrinks its disks by it.
+    float radiusScale2 = 1;
     // Scratch: a search's neighbours, an estimate's gathered and weighted photons.
     std::vector<PhotonNeighbor> neighbors;
     std::vector<GatheredPhoton> gathered;

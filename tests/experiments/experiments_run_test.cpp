@@ -218,7 +218,8 @@ TEST(ExperimentSuiteRun, FindingsTablesAndResume) {
     nlohmann::json j = nlohmann::json::parse(gpm::test::readAll(r.jsonPath));
     EXPECT_EQ(j["title"], "Tiny");
     EXPECT_EQ(j["findings"][1]["verdict"], "does not hold");
-    EXPECT_NE(gpm::test::readAll(r.markdownPath).find("- **Finding (GPM doubles the caustic): does not hold.**"),
+    EXPECT_NE(gpm::test::readAll(r.markdownPath)
+                  .find("- **Finding (GPM doubles the caustic): does not hold.**"),
               std::string::npos);
 
     // Again: both renders are read back, the values are the same.
@@ -280,6 +281,25 @@ TEST(StudyRun, RowsTablesAndReport) {
     EXPECT_EQ(j["title"], "Study: tiny");
     EXPECT_TRUE(fs::exists(out / "study_rmse.png"));
     EXPECT_TRUE(fs::exists(out / "study_caustic_rmse.svg"));
+
+    // The same budgets as separate renders (--budget-mode scaled) and as seconds of passes.
+    o.mode = StudyOptions::Mode::Scaled;
+    o.outDir = (d.path / "scaled").string();
+    StudyResult scaled = runStudy(o);
+    ASSERT_EQ(scaled.status, 0) << scaled.error;
+    ASSERT_EQ(scaled.rows.size(), 4u);
+    EXPECT_EQ(scaled.rows[1].spp, 16u);
+    EXPECT_LT(scaled.rows[1].rmse, 0.6 * scaled.rows[0].rmse);
+    EXPECT_TRUE(fs::exists(fs::path(o.outDir) / "pt_b16.exr"));
+    o.mode = StudyOptions::Mode::Seconds;
+    o.methods = {"pt"};
+    o.budgets = {1, 2};
+    o.outDir = (d.path / "seconds").string();
+    StudyResult timed = runStudy(o);
+    ASSERT_EQ(timed.status, 0) << timed.error;
+    ASSERT_EQ(timed.rows.size(), 2u);
+    EXPECT_GE(timed.rows[1].spp, timed.rows[0].spp); // more passes within 2 s than within 1 s
+    EXPECT_TRUE(fs::exists(fs::path(o.outDir) / "pt.exr"));
 
     o.methods = {"pt", "bdpt"};
     StudyResult bad = runStudy(o);

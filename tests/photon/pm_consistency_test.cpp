@@ -34,50 +34,10 @@ std::string ptKeys(uint32_t spp, uint64_t seed) {
            ", spp: " + std::to_string(spp) + ", max_depth: 10, seed: " + std::to_string(seed);
 }
 
-// The caustic region: pixels whose caustic estimate is above a fifth of the brightest.
-std::vector<char> causticMask(const Image& img) {
-    const auto& c = img.aovs.at("caustic");
-    float peak = 0;
-    for (auto& p : c) peak = std::max(peak, p.y);
-    std::vector<char> mask(c.size(), 0);
-    for (size_t i = 0; i < c.size(); ++i) mask[i] = c[i].y > 0.2f * peak;
-    return mask;
-}
-
-// The pixels within `width` pixels of the mask but outside it (the caustic's dark surround).
-std::vector<char> ringAround(const std::vector<char>& mask, int width) {
-    std::vector<char> ring(mask.size(), 0);
-    for (int y = 0; y < kRes; ++y)
-        for (int x = 0; x < kRes; ++x) {
-            if (mask[size_t(y) * kRes + x]) continue;
-            for (int dy = -width; dy <= width; ++dy)
-                for (int dx = -width; dx <= width; ++dx) {
-                    int xx = x + dx, yy = y + dy;
-                    if (xx >= 0 && yy >= 0 && xx < kRes && yy < kRes &&
-                        mask[size_t(yy) * kRes + xx])
-                        ring[size_t(y) * kRes + x] = 1;
-                }
-        }
-    return ring;
-}
-
 const RenderStats::Effect* findEffect(const RenderStats& s, const std::string& name) {
     for (auto& e : s.effects())
         if (e.name == name) return &e;
     return nullptr;
-}
-
-double rmse(const std::vector<Vec3f>& a, const std::vector<Vec3f>& b,
-            const std::vector<char>& mask) {
-    double e2 = 0;
-    size_t n = 0;
-    for (size_t i = 0; i < a.size(); ++i)
-        if (mask[i]) {
-            Vec3f d = a[i] - b[i];
-            e2 += (d.x * d.x + d.y * d.y + d.z * d.z) / 3.0;
-            ++n;
-        }
-    return n ? std::sqrt(e2 / double(n)) : 0.0;
 }
 
 } // namespace

@@ -6,7 +6,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <string>
+#include <vector>
 
 namespace gpm::test {
 
@@ -73,6 +76,46 @@ inline double meanRadiance(const std::vector<Vec3f>& px, const std::vector<char>
         ++n;
     }
     return n ? s / double(n) : 0.0;
+}
+
+// The caustic region: pixels whose caustic estimate is above a fifth of the brightest.
+inline std::vector<char> causticMask(const Image& img) {
+    const auto& c = img.aovs.at("caustic");
+    float peak = 0;
+    for (auto& p : c) peak = std::max(peak, p.y);
+    std::vector<char> mask(c.size(), 0);
+    for (size_t i = 0; i < c.size(); ++i) mask[i] = c[i].y > 0.2f * peak;
+    return mask;
+}
+
+// The pixels within `width` pixels of the mask but outside it (the caustic's dark surround).
+inline std::vector<char> ringAround(const std::vector<char>& mask, int width, int res = 64) {
+    std::vector<char> ring(mask.size(), 0);
+    for (int y = 0; y < res; ++y)
+        for (int x = 0; x < res; ++x) {
+            if (mask[size_t(y) * res + x]) continue;
+            for (int dy = -width; dy <= width; ++dy)
+                for (int dx = -width; dx <= width; ++dx) {
+                    int xx = x + dx, yy = y + dy;
+                    if (xx >= 0 && yy >= 0 && xx < res && yy < res && mask[size_t(yy) * res + xx])
+                        ring[size_t(y) * res + x] = 1;
+                }
+        }
+    return ring;
+}
+
+// RMSE over the masked pixels (channel-averaged squares).
+inline double rmse(const std::vector<Vec3f>& a, const std::vector<Vec3f>& b,
+                   const std::vector<char>& mask) {
+    double e2 = 0;
+    size_t n = 0;
+    for (size_t i = 0; i < a.size(); ++i)
+        if (mask[i]) {
+            Vec3f d = a[i] - b[i];
+            e2 += (d.x * d.x + d.y * d.y + d.z * d.z) / 3.0;
+            ++n;
+        }
+    return n ? std::sqrt(e2 / double(n)) : 0.0;
 }
 
 } // namespace gpm::test

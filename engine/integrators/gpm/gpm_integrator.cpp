@@ -241,9 +241,9 @@ void GpmIntegrator::buildLookups(PhotonPassResult& pass, const Scene& scene, con
     stats.set("grouping", "merge_rounds", int64_t(rounds), "rounds");
 }
 
-RenderResult GpmIntegrator::render(const Scene& scene, const SceneDesc& desc,
+RenderResult GpmIntegrator::render(const Scene& scene, const SceneDesc& desc, const PassInfo& pass,
                                    const RenderControl& control) {
-    RenderResult r = PhotonMapIntegrator::render(scene, desc, control);
+    RenderResult r = PhotonMapIntegrator::render(scene, desc, pass, control);
     // Per-query work of the double-layer trees (after the render pass).
     auto perQuery = [&](const GroupedPhotonMap& m, const std::string& p) {
         const GroupQueryCounters c = m.counters();

@@ -43,7 +43,7 @@ void reportGrouping(const GroupingReport& r, const GroupedPhotonMap& map, const 
 
 class GpmIntegrator : public PhotonMapIntegrator {
 public:
-    RenderResult render(const Scene& scene, const SceneDesc& desc,
+    RenderResult render(const Scene& scene, const SceneDesc& desc, const PassInfo& pass,
                         const RenderControl& control) override;
 
 protected:

@@ -153,15 +153,16 @@ void PhotonMapIntegrator::buildLookups(PhotonPassResult& pass, const Scene&, con
 }
 
 RenderResult PhotonMapIntegrator::render(const Scene& scene, const SceneDesc& desc,
-                                         const RenderControl& control) {
+                                         const PassInfo& pass, const RenderControl& control) {
     RenderResult result;
-    preparePass(scene, desc, control, result.stats);
-    result.image = renderPass(scene, desc, control, result.stats);
+    preparePass(scene, desc, control, result.stats, pass);
+    result.image = renderPass(scene, desc, control, result.stats, 0, -1, pass);
     return result;
 }
 
 void PhotonMapIntegrator::preparePass(const Scene& scene, const SceneDesc& desc,
-                                      const RenderControl& control, RenderStats& stats) {
+                                      const RenderControl& control, RenderStats& stats,
+                                      const PassInfo& passInfo) {
     const PhotonSettings& ps = desc.render.photons;
     const RenderSettings& rs = desc.render;
     // ---- plan and photon pass ----
@@ -179,7 +180,7 @@ void PhotonMapIntegrator::preparePass(const Scene& scene, const SceneDesc& desc,
     pt.globalTarget = m_plan.global ? ps.global : 0;
     pt.globalContent = m_plan.finalGather ? GlobalMapContent::All : GlobalMapContent::IndirectOnly;
     pt.maxDepth = rs.maxDepth;
-    pt.seed = rs.seed;
+    pt.seed = passInfo.seed;
     pt.recordHistories = wantsHistories(desc);
     PhotonPassResult pass;
     {
@@ -203,7 +204,7 @@ void PhotonMapIntegrator::preparePass(const Scene& scene, const SceneDesc& desc,
 
 Image PhotonMapIntegrator::renderPass(const Scene& scene, const SceneDesc& desc,
                                       const RenderControl& control, RenderStats& stats,
-                                      int rowBegin, int rowEnd) {
+                                      int rowBegin, int rowEnd, const PassInfo& passInfo) {
     const SpectralContext& sc = scene.spectral();
     const RenderSettings& rs = desc.render;
     const PhotonSettings& ps = rs.photons;
@@ -239,6 +240,7 @@ Image PhotonMapIntegrator::renderPass(const Scene& scene, const SceneDesc& desc,
     es.nearest = ps.nearest;
     es.maxRadius = ps.maxRadius;
     es.kernel = ps.kernel;
+    es.radiusScale2 = passInfo.radiusScale2;
     const uint32_t gatherRays = m_plan.finalGather ? ps.finalGather : 0;
     const PhotonLookup* caustic = m_causticLookup;
     const PhotonLookup* global = m_globalLookup;
@@ -261,7 +263,7 @@ Image PhotonMapIntegrator::renderPass(const Scene& scene, const SceneDesc& desc,
         }
         th.lastX = x, th.lastY = y;
         for (uint32_t s = 0; s < spp; ++s) {
-            Rng rng = pixelRng(rs.seed, W, x, y, s);
+            Rng rng = pixelRng(passInfo.seed, W, x, y, s);
             SampledWavelengths wl = sc.sampleWavelengths(rng.uniform());
             Ray ray = generateCameraRay(scene, x, y, rng);
             if (wantFirstHit) {
@@ -358,6 +360,8 @@ Image PhotonMapIntegrator::renderPass(const Scene& scene, const SceneDesc& desc,
               "photons");
     stats.set("photons", "mean_radius", all.queries ? all.radius / double(all.queries) : 0.0, "");
     stats.set("photons", "nearest", int64_t(ps.nearest), "photons");
+    stats.set("photons", "radius_scale", std::sqrt(double(passInfo.radiusScale2)),
+              "of the k-nearest radius");
     stats.set("photons", "kernel", std::string(toString(ps.kernel)));
     setPassCounts(stats, W, H, spp, rays, dt, rs.maxDepth);
     return image;

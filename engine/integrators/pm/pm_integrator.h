@@ -25,16 +25,17 @@ PhotonMapPlan planPhotonMaps(const Scene& scene, const SceneDesc& desc);
 class PhotonMapIntegrator : public Integrator {
 public:
     // preparePass, then renderPass.
-    RenderResult render(const Scene& scene, const SceneDesc& desc,
+    RenderResult render(const Scene& scene, const SceneDesc& desc, const PassInfo& pass,
                         const RenderControl& control) override;
     // The photon pass and the lookups built from it (the maps), with their stats.
     void preparePass(const Scene& scene, const SceneDesc& desc, const RenderControl& control,
-                     RenderStats& stats);
+                     RenderStats& stats, const PassInfo& pass = {});
     // The render pass over the prepared lookups: may run any number of times (a benchmark times
     // the passes of pm and gpm in alternation, timeRenderPasses in engine/render.h).
     // Only rows [rowBegin, rowEnd) when given (PixelLoopOptions).
     Image renderPass(const Scene& scene, const SceneDesc& desc, const RenderControl& control,
-                     RenderStats& stats, int rowBegin = 0, int rowEnd = -1);
+                     RenderStats& stats, int rowBegin = 0, int rowEnd = -1,
+                     const PassInfo& pass = {});
 
 protected:
     // ---- hooks for derived integrators (GPM) ----

@@ -1,0 +1,42 @@
+// One render pass's identity: its index, its seed stream, and how far the photon estimates have
+// shrunk their disks by then (progressive photon mapping). Every integrator renders in passes
+// (docs/progressive.md); a pass depends only on (render.seed, pass index), never on timing.
+#pragma once
+
+#include "core/rng.h"
+
+#include <cmath>
+#include <cstdint>
+
+namespace gpm {
+
+// The shrink exponent of progressive photon mapping: each pass's squared estimate radius is
+// (i + α) / (i + 1) of the one before (Knaus & Zwicker 2011), so bias and variance both vanish.
+constexpr double kProgressiveAlpha = 2.0 / 3.0;
+
+struct PassInfo {
+    uint32_t index = 0;     // 0-based
+    uint64_t seed = 1;      // passSeed(render.seed, index): photons and camera samples
+    float radiusScale2 = 1; // the photon estimate disk's squared radius, relative to pass 0's
+};
+
+// Pass 0 keeps the scene's seed (a 1-pass render is what gpm rendered before passes existed);
+// later passes get independent streams derived from (seed, index).
+inline uint64_t passSeed(uint64_t seed, uint32_t index) {
+    return index == 0 ? seed : mix64(seed ^ mix64(0x9e3779b97f4a7c15ull * uint64_t(index)));
+}
+
+// Π_{j=1..index} (j + α) / (j + 1) = Γ(index + 1 + α) / (Γ(1 + α) Γ(index + 2)): 1 for pass 0,
+// about index^(α-1) later (0.44 in the 16th pass, 0.28 in the 64th for α = 2/3).
+inline float progressiveRadiusScale2(uint32_t index, double alpha = kProgressiveAlpha) {
+    if (index == 0) return 1.0f;
+    const double n = double(index);
+    return float(
+        std::exp(std::lgamma(n + 1 + alpha) - std::lgamma(1 + alpha) - std::lgamma(n + 2)));
+}
+
+inline PassInfo passInfo(uint64_t seed, uint32_t index, double alpha = kProgressiveAlpha) {
+    return {index, passSeed(seed, index), progressiveRadiusScale2(index, alpha)};
+}
+
+} // namespace gpm

@@ -1,0 +1,130 @@
+// The photon methods converge with passes: on the glass-sphere caustic, against a stored long
+// path-traced reference (tests/data/progressive/glass_sphere_reference.yaml says how it was
+// rendered), the error of pm and gpm falls with passes as their estimate disks shrink, their mean
+// over the caustic reaches the reference, and a render that keeps its starting radius keeps its
+// bias. A wide estimate (400 nearest of 4,000 caustic photons a pass) makes the bias plain: it
+// spreads the caustic into its dark surround.
+#include "engine/output/output.h"
+#include "tests/photon/pm_scenes.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+using namespace gpm;
+using namespace gpm::test;
+
+namespace {
+
+// The reference: pt, 64x64, 16384 spp.
+const Image& reference() {
+    static const Image ref =
+        readExr(std::string(GPM_TEST_DATA) + "/progressive/glass_sphere_pt_reference.exr");
+    return ref;
+}
+
+RenderResult progressive(const std::string& integrator, uint32_t passes, uint32_t causticPhotons,
+                         uint32_t nearest, const std::string& alpha = "0.6666667") {
+    SceneDesc d = parseOrDie(glassSphereScene(
+        "integrator: " + integrator + ", width: 64, height: 64, spp: 4, max_depth: 10, seed: 3" +
+        ", passes: " + std::to_string(passes) +
+        ", aovs: [caustic], photons: {caustic: " + std::to_string(causticPhotons) +
+        ", global: 20000, nearest: " + std::to_string(nearest) + ", alpha: " + alpha + "}"));
+    return render(d);
+}
+
+} // namespace
+
+namespace {
+
+struct Near {
+    std::vector<char> mask, ring, near;
+};
+
+// The caustic region from a long pm render's caustic layer (as the pm consistency test takes it)
+// and its 3-pixel surround.
+const Near& nearTheCaustic() {
+    static const Near n = [] {
+        Near r;
+        r.mask = causticMask(progressive("pm", 1, 400000, 50).image);
+        r.ring = ringAround(r.mask, 3);
+        r.near.resize(r.mask.size());
+        for (size_t i = 0; i < r.mask.size(); ++i) r.near[i] = r.mask[i] || r.ring[i];
+        return r;
+    }();
+    return n;
+}
+
+} // namespace
+
+TEST(ProgressiveConsistency, PmErrorAndBiasFallWithPassesAndTheMeanReachesTheReference) {
+    ASSERT_EQ(reference().width, 64);
+    const Near& n = nearTheCaustic();
+    const double refRegion = meanRadiance(reference().pixels, n.mask);
+    const double refRing = meanRadiance(reference().pixels, n.ring);
+    const RenderResult one = progressive("pm", 1, 4000, 400);
+    const RenderResult sixteen = progressive("pm", 16, 4000, 400);
+    const RenderResult many = progressive("pm", 64, 4000, 400);
+    // The same 64 passes with the starting radius kept: the mean of 1-pass renders.
+    const RenderResult kept = progressive("pm", 64, 4000, 400, "1");
+    const double e1 = rmse(one.image.pixels, reference().pixels, n.near);
+    const double e16 = rmse(sixteen.image.pixels, reference().pixels, n.near);
+    const double e64 = rmse(many.image.pixels, reference().pixels, n.near);
+    const double eKept = rmse(kept.image.pixels, reference().pixels, n.near);
+    const double region = meanRadiance(many.image.pixels, n.mask) / refRegion;
+    const double ringShrunk = meanRadiance(many.image.pixels, n.ring) / refRing - 1;
+    const double ringKept = meanRadiance(kept.image.pixels, n.ring) / refRing - 1;
+    std::printf("pm: RMSE near the caustic: 1 pass %.4f, 16 passes %.4f, 64 passes %.4f (radius "
+                "kept: %.4f); caustic mean / reference at 64 passes %.4f; light spread into the "
+                "surround at 64 passes %+.2f%% (radius kept: %+.2f%%)\n",
+                e1, e16, e64, eKept, region, 100 * ringShrunk, 100 * ringKept);
+    EXPECT_LE(e16, 0.5 * e1);
+    EXPECT_LT(e64, e16);
+    EXPECT_NEAR(region, 1.0, 0.01);
+    // The kept radius is measurably biased (its surround holds the caustic's blur) and converges
+    // to that bias; the shrinking one has lost most of it.
+    EXPECT_GT(ringKept, 0.03);
+    EXPECT_LT(std::abs(ringShrunk), 0.5 * ringKept);
+    EXPECT_LT(e64, eKept);
+    EXPECT_EQ(many.stats.number("image", "nan_inf_pixels"), 0);
+}
+
+// gpm's passes average away its noise, but not yet its bias: a beam's boundary is drawn anew
+// from each pass's photons, so the light a pass's boundaries cut off (about 3% of the caustic
+// here, the same with the radius kept) stays (docs/progressive.md, "gpm").
+TEST(ProgressiveConsistency, GpmNoiseFallsWithPassesAndItsBiasStaysBounded) {
+    const Near& n = nearTheCaustic();
+    const double refRegion = meanRadiance(reference().pixels, n.mask);
+    const RenderResult one = progressive("gpm", 1, 4000, 400);
+    const RenderResult sixteen = progressive("gpm", 16, 4000, 400);
+    const double e1 = rmse(one.image.pixels, reference().pixels, n.near);
+    const double e16 = rmse(sixteen.image.pixels, reference().pixels, n.near);
+    const double region = meanRadiance(sixteen.image.pixels, n.mask) / refRegion;
+    std::printf("gpm: RMSE near the caustic: 1 pass %.4f, 16 passes %.4f; caustic mean / "
+                "reference at 16 passes %.4f\n",
+                e1, e16, region);
+    EXPECT_LT(e16, 0.75 * e1);
+    EXPECT_NEAR(region, 1.0, 0.05);
+}
+
+// The estimated error (pixel variance across passes / passes) against the true error of the same
+// render: the same scene with 16x the passes stands in for the truth.
+TEST(ProgressiveConsistency, EstimatedErrorTracksTheTrueError) {
+    for (const char* integrator : {"pt", "pm"}) {
+        auto run = [&](uint32_t passes) {
+            SceneDesc d = parseOrDie(glassSphereScene(
+                std::string("integrator: ") + integrator +
+                ", width: 32, height: 32, spp: 2, seed: 9, passes: " + std::to_string(passes) +
+                ", photons: {caustic: 4000, global: 8000, nearest: 50}"));
+            return render(d);
+        };
+        const RenderResult r16 = run(16), r256 = run(256);
+        const std::vector<char> all(r16.image.pixels.size(), 1);
+        const double truth = rmse(r16.image.pixels, r256.image.pixels, all);
+        const double estimate = r16.stats.number("passes", "est_rmse");
+        std::printf("%s: estimated RMSE after 16 passes %.5f, against 256 passes %.5f\n",
+                    integrator, estimate, truth);
+        EXPECT_GT(estimate, truth / 1.5) << integrator;
+        EXPECT_LT(estimate, truth * 1.5) << integrator;
+    }
+}
