@@ -122,6 +122,7 @@ std::string printScene(const SceneDesc& s) {
         {"simplify_step", fmtNum(g.simplifyStep)},
         {"boundary_m", fmtNum(g.boundaryM)}};
     if (!maps.empty()) gk.push_back({"maps", maps});
+    if (!g.carryBeams) gk.push_back({"carry_beams", "false"}); // only when set, as alpha
     section("grouping", r.integrator == IntegratorKind::Gpm, gk);
     o << "  aovs: [";
     for (size_t i = 0; i < r.aovs.size(); ++i) o << (i ? ", " : "") << toString(r.aovs[i]);

@@ -47,6 +47,9 @@ struct GroupingSettings {
     float boundaryM = 1.25f;
     bool groupCaustic = true; // grouping.maps contains "caustic"
     bool groupGlobal = false; // grouping.maps contains "global"
+    // Progressive passes carry each beam (merged history) and its boundary to the next pass
+    // (docs/gpm.md, "Beams across passes"); false draws every pass's boundaries anew.
+    bool carryBeams = true;
     bool operator==(const GroupingSettings&) const = default;
 };
 

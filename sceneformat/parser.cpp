@@ -42,7 +42,7 @@ const std::vector<std::string> kRenderKeys = {
 const std::vector<std::string> kPhotonKeys = {
     "caustic", "global", "nearest", "max_radius", "kernel", "final_gather", "pixel_reuse", "alpha"};
 const std::vector<std::string> kGroupingKeys = {"min_photons", "valid_fraction", "simplify_step",
-                                                "boundary_m", "maps"};
+                                                "boundary_m",  "maps",           "carry_beams"};
 const std::vector<std::string> kIntegrators = {"gpm", "pm", "pt"};
 const std::vector<std::string> kSpectral = {"auto", "on", "off"};
 const std::vector<std::string> kKernels = {"silverman", "cone", "epanechnikov", "box"};
@@ -88,6 +88,8 @@ void parseGrouping(const YAML::Node& n, Reader& rd, GroupingSettings& g) {
         rd.readFloat(v, base + ".simplify_step", g.simplifyStep, {0, 1, true, true});
     if (rebind(v, Reader::get(n, "boundary_m")).IsDefined())
         rd.readFloat(v, base + ".boundary_m", g.boundaryM, Range::closed(1.0, 1.5));
+    if (rebind(v, Reader::get(n, "carry_beams")).IsDefined())
+        rd.readBool(v, base + ".carry_beams", g.carryBeams);
     if (rebind(v, Reader::get(n, "maps")).IsDefined() && rd.checkSequence(v, base + ".maps")) {
         bool caustic = false, global = false, ok = true;
         for (size_t i = 0; i < v.size(); ++i) {

@@ -379,12 +379,17 @@ bool GroupedPhotonMap::gatherWeighted(QueryContext& ctx, const Vec3f& p, const V
     // The small groups, each alone over a disk holding its whole boundary (and so all its
     // photons), with the box kernel (its flux over its area), from the moments: O(1) per group,
     // no photon read. With a max_radius cap its photons go through the weights instead.
+    // A later progressive pass (radiusScale2 < 1) reads a small group through a disk shrunk
+    // from the one holding the whole group, like the large groups' k-nearest disks: its estimate
+    // becomes local and its bias (the flat density over a beam that is not flat) vanishes as the
+    // passes go on (docs/progressive.md).
     const bool capped = maxDist2 < INFINITY;
+    const float smallScale2 = ctx.radiusScale2 < 1 ? ctx.radiusScale2 : 1.0f;
     for (size_t si = 0; si < struck.size(); ++si) {
         const uint32_t g = struck[si];
         if (m_groupPhotons[g] > k) continue;
         const GroupFlat& gf = m_groupFlat[g];
-        const bool flat = !capped && gf.area > 0;
+        const bool flat = !capped && gf.area > 0 && smallScale2 >= 1;
         // The disk holding the whole group: the weights' disk, and the estimate's radius (stats,
         // pixel reuse) when no large group set one.
         float r2 = 0;
@@ -393,6 +398,7 @@ bool GroupedPhotonMap::gatherWeighted(QueryContext& ctx, const Vec3f& p, const V
             const Vec2f qp = grp.boundary.plane().project(p);
             const float reach = std::sqrt(dot(qp, qp)) + grp.outlineReach;
             r2 = reach * reach * (1 + 1e-4f);
+            if (smallScale2 < 1) r2 *= smallScale2;
         }
         if (flat) {
             // The group's flux over its area (the box kernel over that disk). A smooth kernel

@@ -13,7 +13,8 @@ namespace gpm {
 
 void GroupedPhotonMap::build(std::span<const Photon> photons, std::span<const Vec3f> normals,
                              const Clustering& c, float powerScale,
-                             const GroupMapSettings& settings) {
+                             const GroupMapSettings& settings, std::span<const uint64_t> groupKeys,
+                             BeamMemory* beams) {
     static std::atomic<uint64_t> builds{0};
     m_generation = ++builds;
     m_settings = settings;
@@ -50,6 +51,16 @@ void GroupedPhotonMap::build(std::span<const Photon> photons, std::span<const Ve
                 lo = vmin(lo, Vec3d(photons[i].position));
                 hi = vmax(hi, Vec3d(photons[i].position));
             }
+            // The beam's outline from earlier passes: the boundary grows to hold it too.
+            if (beams && valid[gi] < groupKeys.size()) {
+                auto it = beams->outlines.find(groupKeys[valid[gi]]);
+                if (it != beams->outlines.end())
+                    for (const Vec3f& p : it->second) {
+                        pts.push_back(p);
+                        lo = vmin(lo, Vec3d(p));
+                        hi = vmax(hi, Vec3d(p));
+                    }
+            }
             // Bounding sphere: the box centre and the farthest photon from it.
             Vec3d ctr = (lo + hi) * 0.5;
             double r2 = 0;
@@ -73,6 +84,15 @@ void GroupedPhotonMap::build(std::span<const Photon> photons, std::span<const Ve
         m_maxRadius = std::max(m_maxRadius, g.radius);
         m_photonCount += g.tree.size();
     }
+    if (beams) // every valid group's outline, in world space, for the next pass
+        for (const PhotonGroup& g : m_groups) {
+            if (g.sourceGroup >= groupKeys.size()) continue;
+            const BoundaryPlane& pl = g.boundary.plane();
+            std::vector<Vec3f>& out = beams->outlines[groupKeys[g.sourceGroup]];
+            out.clear();
+            for (const Vec2f& v : g.boundary.outline())
+                out.push_back(pl.origin + pl.u * v.x + pl.v * v.y);
+        }
     m_absorbed.clear();
     // The group index: the groups' accept boxes and hot test data, the centre tree, the grid.
     for (PhotonGroup& g : m_groups) setAcceptBox(g, settings.planeTolerance);

@@ -5,6 +5,7 @@
 // grouped_map.cpp, the searches and the estimate in group_estimate.cpp.
 #pragma once
 
+#include "engine/grouping/beam_memory.h"
 #include "engine/grouping/boundary.h"
 #include "engine/grouping/cluster.h"
 #include "engine/grouping/group_index.h"
@@ -111,8 +112,12 @@ public:
     // photons[i] belongs to clustering.groupOf[i]; normals[i] is its receiving surface's normal
     // turned to the side the photon arrived from. Noise groups are left out (their photons are
     // the dropped share). Builds groups in parallel.
+    // beams (progressive passes, gpm): groupKeys[g] is clustering group g's merged-history hash;
+    // a group whose key beams->outlines holds builds its boundary (and bounding sphere) over those
+    // points as well as its photons, and afterwards beams->outlines holds every group's outline.
     void build(std::span<const Photon> photons, std::span<const Vec3f> normals,
-               const Clustering& clustering, float powerScale, const GroupMapSettings& settings);
+               const Clustering& clustering, float powerScale, const GroupMapSettings& settings,
+               std::span<const uint64_t> groupKeys = {}, BeamMemory* beams = nullptr);
 
     // ---- PhotonLookup (group_estimate.cpp); ctx: a GroupQueryContext from makeContext() ----
     std::unique_ptr<QueryContext> makeContext() const override;

@@ -244,6 +244,24 @@ MergeResult clusterAndMerge(HistorySet& histories, std::vector<MergeMesh> meshes
     }
     res.reachedTarget = res.clustering.validShare() >= options.validFraction;
     res.seconds = nowSeconds() - tm;
+    res.labels = merger.labels();
+    return res;
+}
+
+MergeResult clusterWithLabels(HistorySet& histories, std::span<const uint32_t> labels,
+                              const MergeOptions& options) {
+    MergeResult res;
+    const double t0 = nowSeconds();
+    if (!labels.empty()) relabelHistories(histories, labels);
+    res.clustering = clusterHistories(histories, options.minPhotons);
+    res.clusterSeconds = nowSeconds() - t0;
+    MergeRound r;
+    r.validPhotonPct = 100.0 * res.clustering.validShare();
+    r.groups = res.clustering.groupCount();
+    r.validGroups = res.clustering.validGroupCount();
+    res.curve.push_back(r);
+    res.reachedTarget = res.clustering.validShare() >= options.validFraction;
+    res.labels.assign(labels.begin(), labels.end());
     return res;
 }
 

@@ -84,6 +84,7 @@ struct MergeResult {
     size_t specularVertices = 0;
     size_t rejectedFaces = 0; // non-manifold faces OpenMesh refused (keep their labels)
     bool reachedTarget = false;
+    std::vector<uint32_t> labels; // the final facet labels (empty: nothing was merged)
 };
 
 struct MergeOptions {
@@ -99,5 +100,11 @@ struct MergeOptions {
 // `histories` is rewritten in place. No meshes: clustering only.
 MergeResult clusterAndMerge(HistorySet& histories, std::vector<MergeMesh> meshes,
                             uint32_t facetIdLimit, const MergeOptions& options);
+
+// Clusters `histories` under a merge made before (an earlier MergeResult's labels): a later
+// progressive pass, so that the same beam has the same merged history in every pass. Rewrites
+// `histories` in place; no simplification rounds.
+MergeResult clusterWithLabels(HistorySet& histories, std::span<const uint32_t> labels,
+                              const MergeOptions& options);
 
 } // namespace gpm

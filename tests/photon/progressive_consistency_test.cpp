@@ -1,9 +1,9 @@
 // The photon methods converge with passes: on the glass-sphere caustic, against a stored long
 // path-traced reference (tests/data/progressive/glass_sphere_reference.yaml says how it was
 // rendered), the error of pm and gpm falls with passes as their estimate disks shrink, their mean
-// over the caustic reaches the reference, and a render that keeps its starting radius keeps its
-// bias. A wide estimate (400 nearest of 4,000 caustic photons a pass) makes the bias plain: it
-// spreads the caustic into its dark surround.
+// over the caustic reaches the reference, and a render that keeps its starting radius (pm) or
+// redraws its beams every pass (gpm) keeps its bias. A wide estimate (400 nearest of 4,000 caustic
+// photons a pass) makes the bias plain: it spreads the caustic into its dark surround.
 #include "engine/output/output.h"
 #include "tests/photon/pm_scenes.h"
 
@@ -89,22 +89,41 @@ TEST(ProgressiveConsistency, PmErrorAndBiasFallWithPassesAndTheMeanReachesTheRef
     EXPECT_EQ(many.stats.number("image", "nan_inf_pixels"), 0);
 }
 
-// gpm's passes average away its noise, but not yet its bias: a beam's boundary is drawn anew
-// from each pass's photons, so the light a pass's boundaries cut off (about 3% of the caustic
-// here, the same with the radius kept) stays (docs/progressive.md, "gpm").
-TEST(ProgressiveConsistency, GpmNoiseFallsWithPassesAndItsBiasStaysBounded) {
+// gpm over passes, with each beam carried from pass to pass (its merged history and its boundary
+// grown from every pass's photons) and with every pass's boundaries drawn anew. Carried, gpm
+// converges as pm does; redrawn, the light each pass's boundaries cut off stays lost.
+TEST(ProgressiveConsistency, GpmCarriedBeamsConvergeWhereRedrawnOnesKeepTheirBias) {
     const Near& n = nearTheCaustic();
     const double refRegion = meanRadiance(reference().pixels, n.mask);
-    const RenderResult one = progressive("gpm", 1, 4000, 400);
-    const RenderResult sixteen = progressive("gpm", 16, 4000, 400);
+    auto run = [](uint32_t passes, bool carry) {
+        SceneDesc d = parseOrDie(glassSphereScene(
+            "integrator: gpm, width: 64, height: 64, spp: 4, max_depth: 10, seed: 3, passes: " +
+            std::to_string(passes) +
+            ", aovs: [caustic], photons: {caustic: 4000, global: 20000, nearest: 400}, "
+            "grouping: {carry_beams: " +
+            (carry ? "true" : "false") + "}"));
+        return render(d);
+    };
+    const RenderResult one = run(1, true), sixteen = run(16, true), many = run(64, true);
+    const RenderResult redrawn = run(64, false);
     const double e1 = rmse(one.image.pixels, reference().pixels, n.near);
     const double e16 = rmse(sixteen.image.pixels, reference().pixels, n.near);
-    const double region = meanRadiance(sixteen.image.pixels, n.mask) / refRegion;
-    std::printf("gpm: RMSE near the caustic: 1 pass %.4f, 16 passes %.4f; caustic mean / "
-                "reference at 16 passes %.4f\n",
-                e1, e16, region);
-    EXPECT_LT(e16, 0.75 * e1);
-    EXPECT_NEAR(region, 1.0, 0.05);
+    const double e64 = rmse(many.image.pixels, reference().pixels, n.near);
+    const double eRedrawn = rmse(redrawn.image.pixels, reference().pixels, n.near);
+    const double region = meanRadiance(many.image.pixels, n.mask) / refRegion;
+    const double regionRedrawn = meanRadiance(redrawn.image.pixels, n.mask) / refRegion;
+    std::printf("gpm: RMSE near the caustic: 1 pass %.4f, 16 passes %.4f, 64 passes %.4f "
+                "(boundaries redrawn: %.4f); caustic mean / reference at 64 passes %.4f "
+                "(redrawn: %.4f); dropped flux in the last pass %.2f%% (redrawn: %.2f%%)\n",
+                e1, e16, e64, eRedrawn, region, regionRedrawn,
+                many.stats.number("grouping", "caustic_dropped_flux_share"),
+                redrawn.stats.number("grouping", "caustic_dropped_flux_share"));
+    EXPECT_LE(e16, 0.5 * e1);
+    EXPECT_LT(e64, e16);
+    EXPECT_NEAR(region, 1.0, 0.01);
+    EXPECT_LT(e64, eRedrawn);
+    EXPECT_GT(std::abs(regionRedrawn - 1), 2 * std::abs(region - 1));
+    EXPECT_EQ(many.stats.number("image", "nan_inf_pixels"), 0);
 }
 
 // The estimated error (pixel variance across passes / passes) against the true error of the same

@@ -69,7 +69,7 @@ HistorySet receiverSidedHistories(const PhotonMapData& map, const std::vector<Ve
 
 GroupingReport buildGroupedMap(const PhotonMapData& map, const Scene& scene,
                                const GroupingSettings& gs, const RenderControl& control,
-                               GroupedPhotonMap& out, uint32_t nearest) {
+                               GroupedPhotonMap& out, uint32_t nearest, BeamMemory* beams) {
     GroupingReport rep;
     rep.photons = map.photons.size();
     std::vector<Vec3f> normals;
@@ -79,8 +79,22 @@ GroupingReport buildGroupedMap(const PhotonMapData& map, const Scene& scene,
     mo.validFraction = gs.validFraction;
     mo.simplifyStep = gs.simplifyStep;
     mo.cancel = control.cancel;
-    rep.merge = clusterAndMerge(hist, specularMeshes(scene), scene.facetCount(), mo);
+    // A later pass of a progressive render clusters under the first pass's merge, so its beams
+    // have the histories (the keys) they had then.
+    if (beams && beams->merged) {
+        rep.merge = clusterWithLabels(hist, beams->labels, mo);
+    } else {
+        rep.merge = clusterAndMerge(hist, specularMeshes(scene), scene.facetCount(), mo);
+        if (beams) beams->labels = rep.merge.labels, beams->merged = true;
+    }
     if (control.canceled()) throw RenderCanceled();
+    std::vector<uint64_t> keys;
+    if (beams) {
+        const Clustering& c = rep.merge.clustering;
+        keys.resize(c.groupCount());
+        for (uint32_t g = 0; g < c.groupCount(); ++g)
+            keys[g] = hashHistory(hist[c.photonsOf(g)[0]]);
+    }
     std::vector<float> flux(map.photons.size());
     for (size_t i = 0; i < flux.size(); ++i) {
         Vec3f p = map.photons[i].relativePower();
@@ -91,7 +105,7 @@ GroupingReport buildGroupedMap(const PhotonMapData& map, const Scene& scene,
     GroupMapSettings ms;
     ms.boundaryM = gs.boundaryM;
     ms.sharedMinPhotons = nearest;
-    out.build(map.photons, normals, rep.merge.clustering, map.powerScale, ms);
+    out.build(map.photons, normals, rep.merge.clustering, map.powerScale, ms, keys, beams);
     rep.buildSeconds = nowSeconds() - t0;
     // What the fallback recovered; the rest of the noise flux is dropped.
     double total = 0, absorbed = 0;
@@ -199,10 +213,13 @@ void GpmIntegrator::buildLookups(PhotonPassResult& pass, const Scene& scene, con
     auto progress = [&](const char* phase, double f) {
         if (control.onProgress) control.onProgress({phase, f, 0.3});
     };
-    auto group = [&](PhotonMapData& data, const std::string& prefix, GroupedPhotonMap& out) {
+    if (m_pass.index == 0) m_causticBeams.clear(), m_globalBeams.clear();
+    auto group = [&](PhotonMapData& data, const std::string& prefix, GroupedPhotonMap& out,
+                     BeamMemory& beams) {
         progress("cluster", 0);
         GroupingReport r =
-            buildGroupedMap(data, scene, gs, control, out, desc.render.photons.nearest);
+            buildGroupedMap(data, scene, gs, control, out, desc.render.photons.nearest,
+                            gs.carryBeams ? &beams : nullptr);
         cluster += r.merge.clusterSeconds;
         merge += r.merge.seconds;
         rounds += r.merge.rounds;
@@ -212,7 +229,7 @@ void GpmIntegrator::buildLookups(PhotonPassResult& pass, const Scene& scene, con
     // Caustic map.
     if (!pass.caustic.photons.empty()) {
         if (gs.groupCaustic) {
-            group(pass.caustic, "caustic", m_causticGroups);
+            group(pass.caustic, "caustic", m_causticGroups, m_causticBeams);
             m_causticLookup = &m_causticGroups;
             stats.effect("grouped_caustic_map", true, "grouping.maps contains caustic");
         } else {
@@ -225,7 +242,7 @@ void GpmIntegrator::buildLookups(PhotonPassResult& pass, const Scene& scene, con
     // Global map: grouped only on request (4.6 uses the standard map for soft indirect light).
     if (!pass.global.photons.empty()) {
         if (gs.groupGlobal) {
-            group(pass.global, "global", m_globalGroups);
+            group(pass.global, "global", m_globalGroups, m_globalBeams);
             m_globalLookup = &m_globalGroups;
             stats.effect("grouped_global_map", true, "grouping.maps contains global");
         } else {

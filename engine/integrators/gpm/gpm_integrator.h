@@ -35,9 +35,12 @@ HistorySet receiverSidedHistories(const PhotonMapData& map, const std::vector<Ve
 
 // Cluster, merge and build `out` from one photon map. `nearest`: the estimate's N (groups of at
 // most N photons stay out of the shared search tree; 0 keeps every group in it).
+// beams: a progressive render's memory of earlier passes (the merge, each beam's outline), used
+// and updated; null for a render that carries nothing.
 GroupingReport buildGroupedMap(const PhotonMapData& map, const Scene& scene,
                                const GroupingSettings& gs, const RenderControl& control,
-                               GroupedPhotonMap& out, uint32_t nearest = 0);
+                               GroupedPhotonMap& out, uint32_t nearest = 0,
+                               BeamMemory* beams = nullptr);
 void reportGrouping(const GroupingReport& r, const GroupedPhotonMap& map, const std::string& prefix,
                     RenderStats& stats);
 
@@ -57,6 +60,8 @@ protected:
 
 private:
     GroupedPhotonMap m_causticGroups, m_globalGroups;
+    // Carried from pass to pass of one render (grouping.carry_beams), cleared at pass 0.
+    BeamMemory m_causticBeams, m_globalBeams;
 };
 
 std::unique_ptr<Integrator> makeGpmIntegrator();

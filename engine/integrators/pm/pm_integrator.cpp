@@ -167,6 +167,7 @@ void PhotonMapIntegrator::preparePass(const Scene& scene, const SceneDesc& desc,
     const RenderSettings& rs = desc.render;
     // ---- plan and photon pass ----
     m_plan = planPhotonMaps(scene, desc);
+    m_pass = passInfo;
     stats.effect("caustic_map", m_plan.caustic, m_plan.causticReason);
     stats.effect("global_map", m_plan.global, m_plan.globalReason);
     stats.effect("direct_lighting", true, "shadow rays (next-event estimation) at diffuse hits");

@@ -65,6 +65,7 @@ protected:
     const PhotonLookup* m_causticLookup = nullptr;
     const PhotonLookup* m_globalLookup = nullptr;
     PhotonMapPlan m_plan;
+    PassInfo m_pass; // the pass preparePass was last called for (buildLookups may read it)
 };
 
 std::unique_ptr<Integrator> makePhotonMapIntegrator();
