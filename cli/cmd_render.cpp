@@ -71,10 +71,22 @@ public:
             m_drawn = true;
         } else {
             int decile = int(p.overall * 10);
-            if (p.phase != m_phase || decile > m_decile) {
-                std::fprintf(stderr, "progress: %s %.0f%% (%.1fs elapsed%s)\n", p.phase.c_str(),
+            // A progressive render changes phase every pass: a line per 10% only, with its pass.
+            const bool newPhase = p.passesPlanned == 1 && p.phase != m_phase;
+            if (newPhase || decile > m_decile) {
+                std::string pass;
+                if (p.passesPlanned != 1) {
+                    pass = ", pass " + std::to_string(p.pass);
+                    if (p.estimatedError >= 0) {
+                        char e[48];
+                        std::snprintf(e, sizeof e, ", estimated error %.3g", p.estimatedError);
+                        pass += e;
+                    }
+                }
+                std::fprintf(stderr, "progress: %s %.0f%% (%.1fs elapsed%s%s)\n", p.phase.c_str(),
                              p.overall * 100, elapsed,
-                             eta >= 0 ? (", ETA " + std::to_string(int(eta)) + "s").c_str() : "");
+                             eta >= 0 ? (", ETA " + std::to_string(int(eta)) + "s").c_str() : "",
+                             pass.c_str());
                 m_phase = p.phase;
                 m_decile = decile;
             }

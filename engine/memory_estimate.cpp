@@ -21,6 +21,11 @@ uint64_t estimateMemoryBytes(const SceneDesc& s) {
     const uint64_t pixels = uint64_t(s.render.width) * s.render.height;
     const uint64_t layers = 1 + s.render.aovs.size();
     uint64_t bytes = pixels * layers * sizeof(Vec3f) * 3; // accumulate, output, EXR copy
+    // More than one pass: the pass sums in double, with squares for the image and the caustic
+    // layer's error estimate (engine/progressive/pass_accumulator.h), and the mean.
+    if (s.render.passes > 1 || s.render.timeLimit > 0 || s.render.targetError > 0)
+        bytes += pixels *
+                 (layers * 3 * sizeof(double) + 2 * 3 * sizeof(double) + layers * sizeof(Vec3f));
     uint64_t triangles = 0;
     for (auto& o : s.objects)
         if (o.mesh) triangles += o.mesh->triangleCount();

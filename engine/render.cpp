@@ -174,7 +174,11 @@ RenderResult render(const SceneDesc& desc, const RenderControl& control) {
                                               (sc.spectral() ? "spectral" : "RGB"));
 
         PassSchedule schedule(budget);
+        // One pass needs no sums: its image is the result (a large 1-pass render pays nothing).
+        const bool single = budget.passes == 1;
         PassAccumulator acc(W, H);
+        Image singleImage;
+        uint32_t done = 0;
         RenderStats stats = pre;
         RenderStats::Table convergence{"convergence", kConvergenceColumns, kConvergenceUnits, {}};
         StopReason stop = StopReason::None;
@@ -207,11 +211,15 @@ RenderResult render(const SceneDesc& desc, const RenderControl& control) {
             try {
                 r = integrator->render(scene, desc, info, passControl);
             } catch (const RenderCanceled&) {
-                if (!control.finishOnCancel || acc.passes() == 0) throw;
+                if (!control.finishOnCancel || done == 0) throw;
                 stop = StopReason::Canceled;
                 break;
             }
-            acc.add(r.image);
+            if (single)
+                singleImage = std::move(r.image);
+            else
+                acc.add(r.image);
+            ++done;
             foldPassStats(stats, r.stats, p == 0);
             lastScale = info.radiusScale2;
             const double end = control.now() - c0;
@@ -225,7 +233,7 @@ RenderResult render(const SceneDesc& desc, const RenderControl& control) {
                                                    ": estimated relative RMSE " +
                                                    std::to_string(e.relativeRmse));
             // Partial outputs at most once per onPassInterval (the last pass's are the result).
-            if (control.onPass && nowSeconds() - lastOutput >= control.onPassInterval) {
+            if (!single && control.onPass && nowSeconds() - lastOutput >= control.onPassInterval) {
                 RenderResult partial{acc.mean(), stats};
                 partial.stats.set("passes", "passes", int64_t(acc.passes()), "passes");
                 partial.stats.set("passes", "stop_reason", std::string("running"));
@@ -239,9 +247,9 @@ RenderResult render(const SceneDesc& desc, const RenderControl& control) {
                 break;
             }
         }
-        result.image = acc.mean();
+        result.image = single ? std::move(singleImage) : acc.mean();
         const PassError e = acc.error(), ec = acc.error("caustic");
-        stats.set("passes", "passes", int64_t(acc.passes()), "passes");
+        stats.set("passes", "passes", int64_t(done), "passes");
         stats.set("passes", "passes_planned", int64_t(budget.passes), "passes");
         stats.set("passes", "time_limit", double(budget.timeLimit), "s");
         stats.set("passes", "target_error", double(budget.targetError), "");

@@ -301,12 +301,18 @@ void JobQueue::runJob(Job job) {
         control.cancel = &running->cancel;
         control.onProgress = [r = running.get()](const RenderProgress& p) {
             std::lock_guard lk(r->mutex);
-            // A progressive render says its pass: "render pass 3/16" ("render pass 3" on a
-            // time budget).
+            // A progressive render says its pass and its estimated relative RMSE so far:
+            // "render pass 3/16, estimated error 0.021" ("render pass 3" on a time budget).
             r->phase = p.phase;
-            if (p.passesPlanned != 1 && p.phase != "done")
+            if (p.passesPlanned != 1 && p.phase != "done") {
                 r->phase += " pass " + std::to_string(p.pass) +
                             (p.passesPlanned > 1 ? "/" + std::to_string(p.passesPlanned) : "");
+                if (p.estimatedError >= 0) {
+                    char e[48];
+                    std::snprintf(e, sizeof e, ", estimated error %.3g", p.estimatedError);
+                    r->phase += e;
+                }
+            }
             r->fraction = p.overall;
             r->dirty = true;
         };

@@ -123,10 +123,14 @@ void ApiServer::Impl::getArtifact(const httplib::Request& req, httplib::Response
                                   const char* file, const char* type) {
     auto job = jobFromPath(req, res);
     if (!job) return;
-    if (job->state == JobState::Succeeded && sendArtifact(res, job->id, file, type)) return;
+    // A running progressive render has its passes so far (replaced atomically as they finish).
+    const bool partial = job->state == JobState::Running;
+    if ((job->state == JobState::Succeeded || partial) && sendArtifact(res, job->id, file, type))
+        return;
     std::string why = job->state == JobState::Succeeded
                           ? "its output file is missing"
                           : std::string("it is ") + jobs::toString(job->state) +
+                                (partial ? " and has finished no pass yet" : "") +
                                 (job->error.empty() ? "" : " (" + job->error + ")");
     sendError(res, 404, std::string("job ") + job->id + " has no " + file + ": " + why);
 }

@@ -1,6 +1,7 @@
 // A RenderBackend stand-in for queue and HTTP-layer tests: a line-based fake scene language
-// ("width: 8", "sleep: 0.5", "fail: boom", "error: 3 bad key") and a render that sleeps in small
-// steps, honours cancel, reports progress and returns a real Image and RenderStats.
+// ("width: 8", "sleep: 0.5", "passes: 4", "fail: boom", "error: 3 bad key") and a render that
+// sleeps in small steps, honours cancel, reports progress (and, with passes, hands each pass's
+// partial result to onPass) and returns a real Image and RenderStats.
 #pragma once
 
 #include "jobs/artifacts.h"
@@ -56,6 +57,8 @@ inline SceneParseResult fakeParse(const std::string& text, const std::string& na
             ls >> s.name;
         else if (key == "sleep:")
             ls >> sleep;
+        else if (key == "passes:")
+            ls >> s.render.passes;
         else if (key == "fail:")
             s.camera.fov = -1; // render throws
         else if (key == "needs:") {
@@ -132,21 +135,35 @@ inline jobs::RenderBackend fakeBackend(std::shared_ptr<FakeCounters> counters) {
         } dec{counters.get()};
         if (control.onLog) control.onLog(LogLevel::Info, "fake render of " + s.name);
         double sleep = s.camera.aperture;
+        const uint32_t passes = std::max<uint32_t>(1, s.render.passes);
         auto t0 = std::chrono::steady_clock::now();
+        auto result = [&s, passes](uint32_t done) {
+            RenderResult r;
+            r.image = Image(int(s.render.width), int(s.render.height));
+            for (auto& p : r.image.pixels) p = Vec3f(0.25f, 0.5f, 0.75f);
+            if (passes > 1) r.stats.set("passes", "passes", int64_t(done), "passes");
+            return r;
+        };
+        uint32_t done = 0;
         for (;;) {
             if (control.canceled()) throw RenderCanceled();
             double el =
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-            if (control.onProgress)
-                control.onProgress({"render", sleep > 0 ? std::min(1.0, el / sleep) : 1.0,
-                                    sleep > 0 ? std::min(1.0, el / sleep) : 1.0});
+            const double f = sleep > 0 ? std::min(1.0, el / sleep) : 1.0;
+            const uint32_t pass = std::min(passes, uint32_t(f * passes) + 1);
+            if (control.onProgress) {
+                RenderProgress p{"render", f, f};
+                p.pass = pass, p.passesPlanned = passes;
+                control.onProgress(p);
+            }
+            // Each pass's share of the sleep is its render; the partial result follows it.
+            while (passes > 1 && done + 1 < passes && f >= double(done + 1) / passes)
+                if (control.onPass) control.onPass(result(++done));
             if (el >= sleep) break;
             std::this_thread::sleep_for(std::chrono::milliseconds(10));
         }
         if (s.camera.fov < 0) throw std::runtime_error("fake render failure");
-        RenderResult r;
-        r.image = Image(int(s.render.width), int(s.render.height));
-        for (auto& p : r.image.pixels) p = Vec3f(0.25f, 0.5f, 0.75f);
+        RenderResult r = result(passes);
         r.stats.set("counts", "rays", int64_t(s.render.width) * s.render.height * s.render.spp,
                     "rays");
         r.stats.set("phases", "render_s", sleep, "s");

@@ -175,6 +175,33 @@ TEST(Api, SubmitRunDownload) {
     EXPECT_NE(page->body.find("<title>gpm render queue</title>"), std::string::npos);
 }
 
+// A progressive job's preview is served while it runs (the passes so far, replaced as they
+// finish), and its phase says which pass it is on.
+TEST(Api, ProgressiveJobPreviewIsServedWhileItRuns) {
+    InProcess p;
+    auto c = p.client();
+    auto r = c.Post("/v1/jobs", "name: live\npasses: 4\nsleep: 3\n", "application/yaml");
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->status, 202) << r->body;
+    const std::string id = body(r)["id"];
+    bool previewWhileRunning = false, phaseSaysPass = false;
+    test::waitUntil(
+        [&] {
+            auto j = c.Get("/v1/jobs/" + id);
+            if (!j || j->status != 200) return false;
+            const json b = body(j);
+            if (b["state"] != "running") return b["state"] != "queued";
+            phaseSaysPass |= b["progress"].value("phase", "").find("pass ") != std::string::npos;
+            auto png = c.Get("/v1/jobs/" + id + "/preview.png");
+            previewWhileRunning |= png && png->status == 200;
+            return previewWhileRunning && phaseSaysPass;
+        },
+        60);
+    EXPECT_TRUE(previewWhileRunning);
+    EXPECT_TRUE(phaseSaysPass);
+    EXPECT_EQ(finalState(c, id), "succeeded");
+}
+
 TEST(Api, BadInputsGetTheir4xxWithAJsonReason) {
     server::ServerOptions o;
     o.limits.maxBodyBytes = 4096;
