@@ -1,6 +1,7 @@
 // One render pass's identity: its index, its seed stream, and how far the photon estimates have
 // shrunk their disks by then (progressive photon mapping). Every integrator renders in passes
-// (docs/progressive.md); a pass depends only on (render.seed, pass index), never on timing.
+// (docs/progressive.md); a pass's samples depend only on (render.seed, pass index), never on
+// timing (gpm's carried beams also read the passes before it).
 #pragma once
 
 #include "core/rng.h"
