@@ -28,8 +28,10 @@ void PassSchedule::passDone(double start, double end, double relativeError) {
 
 double PassSchedule::predictedPassSeconds() const {
     if (m_durations.empty()) return 0;
-    return std::accumulate(m_durations.begin(), m_durations.end(), 0.0) /
-           double(m_durations.size());
+    const double mean =
+        std::accumulate(m_durations.begin(), m_durations.end(), 0.0) / double(m_durations.size());
+    // Passes that grow longer (gpm's carried beams) are predicted by the latest one.
+    return std::max(mean, m_durations.back());
 }
 
 bool PassSchedule::startNext(double now) {

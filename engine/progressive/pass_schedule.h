@@ -1,8 +1,9 @@
 // When a progressive render stops: after `passes` passes, when the next pass is predicted to end
 // past the time limit, when the estimated relative error reaches the target, or on cancel. A
 // pass is started only when the measured pass times predict it ends inside the limit (the mean
-// pass time so far, which the first pass's warm-up only makes more careful); there is always at
-// least one pass. Pure logic on given times, so tests drive it with a fake clock.
+// pass time so far, or the last pass's if longer: the first pass's warm-up only makes it more
+// careful, and passes that grow are caught); there is always at least one pass. Pure logic on
+// given times, so tests drive it with a fake clock.
 #pragma once
 
 #include <cstdint>
@@ -30,7 +31,7 @@ public:
     bool startNext(double now);
     StopReason reason() const { return m_reason; }
     uint32_t passesDone() const { return uint32_t(m_durations.size()); }
-    // The predicted length of the next pass (0 before the first).
+    // The predicted length of the next pass: max(mean, last) of those done (0 before the first).
     double predictedPassSeconds() const;
     const PassBudget& budget() const { return m_budget; }
 

@@ -42,6 +42,15 @@ TEST(PassSchedule, AlwaysOnePassThenStopsBeforeAPassPredictedPastTheLimit) {
     EXPECT_FALSE(s.startNext(10)); // 10 + 3 > 10
     EXPECT_EQ(s.reason(), StopReason::TimeLimit);
     EXPECT_EQ(s.passesDone(), 3u);
+
+    // Passes that grow: the last one's length predicts the next, not the mean.
+    PassSchedule g(b);
+    ASSERT_TRUE(g.startNext(0));
+    g.passDone(0, 1, -1);
+    EXPECT_TRUE(g.startNext(1));
+    g.passDone(1, 5, -1); // mean 2.5, last 4
+    EXPECT_DOUBLE_EQ(g.predictedPassSeconds(), 4);
+    EXPECT_FALSE(g.startNext(7)); // 7 + 4 > 10 (7 + 2.5 would not be)
 }
 
 TEST(PassSchedule, StopsAtThePassCountAndAtTheTargetError) {
