@@ -38,7 +38,8 @@ void addStudyCommand(CLI::App& app, int& exitCode) {
                     "passes (default): one progressive render per method, budget b = its first b "
                     "passes; seconds: budget b = the passes done within b s; scaled: a render per "
                     "budget with b x the samples and photons")
-        ->transform(CLI::CheckedTransformer(modes, CLI::ignore_case));
+        ->transform(CLI::CheckedTransformer(modes, CLI::ignore_case).description(""))
+        ->option_text("passes|seconds|scaled");
     cmd->add_option("-o,--output", args->outDir, "output folder (created if missing)");
     cmd->add_option("--reference", args->reference,
                     "reference EXR (default: a pt render cached in the output folder)");
