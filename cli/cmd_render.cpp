@@ -10,6 +10,7 @@
 #include "engine/memory_estimate.h"
 #include "engine/render.h"
 #include "experiments/convergence_plot.h"
+#include "experiments/sample_map.h"
 #include "experiments/stats_table.h"
 #include "sceneformat/parser.h"
 
@@ -33,6 +34,7 @@ struct RenderArgs {
     std::optional<uint64_t> seed;
     std::optional<uint32_t> passes;
     std::optional<float> timeLimit, targetError;
+    std::optional<bool> adaptive; // --adaptive / --no-adaptive
     std::string integrator;
     bool floatExr = false;
     std::vector<std::string> allowPaths;
@@ -117,8 +119,12 @@ int renderOne(SceneDesc desc, const RenderArgs& a, const std::string& name,
     if (a.spp) desc.render.spp = *a.spp;
     if (a.seed) desc.render.seed = *a.seed;
     if (a.passes) desc.render.passes = *a.passes;
+    // --time-limit or --target-error alone: passes until then (as the scene keys alone do).
+    if ((a.timeLimit || a.targetError) && !a.passes && desc.render.passes == 1)
+        desc.render.passes = kOpenEndedPasses;
     if (a.timeLimit) desc.render.timeLimit = *a.timeLimit;
     if (a.targetError) desc.render.targetError = *a.targetError;
+    if (a.adaptive) desc.render.adaptive = *a.adaptive;
     if (!a.integrator.empty()) integratorFromString(a.integrator, desc.render.integrator);
     if (a.maxMemoryMb) {
         // The engine's estimate (engine/memory_estimate.h), checked before anything is allocated.
@@ -150,6 +156,7 @@ int renderOne(SceneDesc desc, const RenderArgs& a, const std::string& name,
         try {
             writeOutputs(partial, desc, a.outDir, name, opt);
             writeConvergencePlot(partial.stats, a.outDir, name);
+            writeSampleMap(partial.image, a.outDir, name);
         } catch (const std::exception& e) {
             std::fprintf(stderr, "gpm: warning: partial outputs not written: %s\n", e.what());
         }
@@ -186,6 +193,7 @@ int renderOne(SceneDesc desc, const RenderArgs& a, const std::string& name,
     try {
         writeOutputs(result, desc, a.outDir, name, opt);
         writeConvergencePlot(result.stats, a.outDir, name);
+        writeSampleMap(result.image, a.outDir, name); // NAME.samples.png, adaptive renders
     } catch (const std::exception& e) {
         std::fprintf(stderr, "gpm: error: %s\n", e.what());
         return 1;
@@ -203,6 +211,12 @@ int renderOne(SceneDesc desc, const RenderArgs& a, const std::string& name,
             (long long)passes,
             std::get<std::string>(result.stats.find("passes", "stop_reason")->value).c_str(),
             result.stats.number("passes", "est_relative_rmse"));
+    if (result.stats.find("adaptive", "samples"))
+        std::printf("adaptive sampling: %lld to %lld samples per pixel, %.0f%% of them in the "
+                    "1%% of pixels with most (%s.samples.png)\n",
+                    (long long)result.stats.number("adaptive", "min_pixel_samples"),
+                    (long long)result.stats.number("adaptive", "max_pixel_samples"),
+                    100 * result.stats.number("adaptive", "top1_share"), base.c_str());
     if (interrupted) {
         std::fprintf(stderr, "gpm: render canceled after %lld passes (outputs hold them)\n",
                      (long long)passes);
@@ -262,12 +276,17 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
         ->check(CLI::Range(1, 1000000));
     cmd->add_option("--time-limit", args->timeLimit,
                     "seconds: start no pass predicted to end later (overrides render.time_limit; "
-                    "with --passes, whichever ends first)")
+                    "passes until then, or with --passes whichever ends first)")
         ->check(CLI::Range(0.0, 604800.0));
     cmd->add_option("--target-error", args->targetError,
                     "stop once the estimated relative RMSE of the image is below this (overrides "
                     "render.target_error)")
         ->check(CLI::Range(0.0, 1.0));
+    cmd->add_flag_function(
+        "--adaptive,!--no-adaptive", [args](int64_t n) { args->adaptive = n > 0; },
+        "after a few uniform passes, give camera samples to the pixels with the largest "
+        "estimated error (overrides render.adaptive; default: on with --time-limit or "
+        "--target-error)");
     cmd->add_option("--integrator", args->integrator,
                     "pt, pm or gpm (overrides render.integrator)");
     cmd->add_flag("--float", args->floatExr, "write 32-bit float EXR (default: half)");

@@ -27,7 +27,10 @@ void addStudyCommand(CLI::App& app, int& exitCode) {
     CLI::App* cmd = app.add_subcommand(
         "study", "Error against time of pt, pm and gpm at rising budgets (tables and plots)");
     cmd->add_option("scene", args->scene, "scene file")->required();
-    cmd->add_option("--methods", args->methods, "comma-separated: pt,pm,gpm")->delimiter(',');
+    cmd->add_option("--methods", args->methods,
+                    "comma-separated: pt,pm,gpm; a method with +adaptive (pt+adaptive) samples "
+                    "adaptively (render.adaptive), the others uniformly")
+        ->delimiter(',');
     cmd->add_option("--budgets", args->budgets, "comma-separated budgets (see --budget-mode)")
         ->delimiter(',');
     static const std::map<std::string, StudyOptions::Mode> modes = {

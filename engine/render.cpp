@@ -4,6 +4,7 @@
 
 #include "engine/integrators/integrator.h"
 #include "engine/integrators/pm/pm_integrator.h"
+#include "engine/progressive/adaptive_sampler.h"
 #include "engine/progressive/pass_accumulator.h"
 #include "engine/progressive/pass_schedule.h"
 #include "engine/scene/scene.h"
@@ -14,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <ctime>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -121,6 +123,39 @@ void completeStats(RenderResult& r, double t0, int threads) {
     stats.set("counts", "threads", int64_t(threads), "");
 }
 
+// Whether camera samples follow the error (render.adaptive; unset: for time_limit and
+// target_error renders), and the stats' word on it.
+bool decideAdaptive(const SceneDesc& d, const PassBudget& budget, RenderStats& stats) {
+    const bool open = budget.timeLimit > 0 || budget.targetError > 0;
+    const bool want = d.render.adaptive.value_or(open);
+    if (want && budget.passes < 2) {
+        stats.effect("adaptive_sampling", false, "one pass: nothing to adapt to");
+        return false;
+    }
+    if (!want)
+        stats.effect("adaptive_sampling", false,
+                     d.render.adaptive ? "render.adaptive: false"
+                                       : "uniform: a fixed number of passes (render.adaptive "
+                                         "is on by default only with a time limit or target)");
+    else
+        stats.effect("adaptive_sampling", true,
+                     std::string(d.render.adaptive ? "render.adaptive: true"
+                                                   : "auto: a time limit or target error") +
+                         "; camera samples by each pixel's error after " +
+                         std::to_string(adaptiveWarmupPasses(d.render.spp)) + " uniform passes");
+    return want;
+}
+
+void setAdaptiveStats(RenderStats& stats, const AdaptiveSummary& s, uint32_t warmup) {
+    stats.set("adaptive", "warmup_passes", int64_t(warmup), "passes");
+    stats.set("adaptive", "adaptive_passes", int64_t(s.adaptivePasses), "passes");
+    stats.set("adaptive", "samples", int64_t(s.total), "samples");
+    stats.set("adaptive", "min_pixel_samples", int64_t(s.minPixel), "samples");
+    stats.set("adaptive", "max_pixel_samples", int64_t(s.maxPixel), "samples");
+    stats.set("adaptive", "top1_share", s.top1Share, "of the samples");
+    stats.set("adaptive", "converged_pixels", int64_t(s.convergedPixels), "px");
+}
+
 // The convergence table's columns (RenderStats "convergence"); -1 where not known yet.
 const std::vector<std::string> kConvergenceColumns = {
     "pass", "elapsed", "pass_time", "est_rmse", "est_relative_rmse", "est_rmse_caustic"};
@@ -177,6 +212,13 @@ RenderResult render(const SceneDesc& desc, const RenderControl& control) {
         // One pass needs no sums: its image is the result (a large 1-pass render pays nothing).
         const bool single = budget.passes == 1;
         PassAccumulator acc(W, H);
+        const bool adaptive = decideAdaptive(desc, budget, pre);
+        AdaptiveSettings as;
+        as.spp = std::max<uint32_t>(1, desc.render.spp);
+        as.target = budget.targetError;
+        std::optional<AdaptiveSampler> sampler;
+        if (adaptive) sampler.emplace(W, H, as);
+        PassSamples plan;
         Image singleImage;
         uint32_t done = 0;
         RenderStats stats = pre;
@@ -190,7 +232,15 @@ RenderResult render(const SceneDesc& desc, const RenderControl& control) {
                 stop = schedule.reason();
                 break;
             }
-            const PassInfo info = passInfo(desc.render.seed, p, desc.render.photons.alpha);
+            PassInfo info = passInfo(desc.render.seed, p, desc.render.photons.alpha);
+            if (adaptive) {
+                plan = sampler->plan(p);
+                if (plan.total == 0) { // every pixel below the target
+                    stop = StopReason::TargetError;
+                    break;
+                }
+                info.samples = &plan;
+            }
             RenderControl passControl = control;
             passControl.onProgress = nullptr;
             if (control.onProgress)
@@ -215,10 +265,14 @@ RenderResult render(const SceneDesc& desc, const RenderControl& control) {
                 stop = StopReason::Canceled;
                 break;
             }
-            if (single)
+            if (single) {
                 singleImage = std::move(r.image);
-            else
+            } else if (adaptive) {
+                sampler->add(plan, r.image);
+                acc.add(r.image, &plan.count);
+            } else {
                 acc.add(r.image);
+            }
             ++done;
             foldPassStats(stats, r.stats, p == 0);
             lastScale = info.radiusScale2;
@@ -235,6 +289,7 @@ RenderResult render(const SceneDesc& desc, const RenderControl& control) {
             // Partial outputs at most once per onPassInterval (the last pass's are the result).
             if (!single && control.onPass && nowSeconds() - lastOutput >= control.onPassInterval) {
                 RenderResult partial{acc.mean(), stats};
+                if (adaptive) partial.image.aovs["samples"] = sampler->countLayer();
                 partial.stats.set("passes", "passes", int64_t(acc.passes()), "passes");
                 partial.stats.set("passes", "stop_reason", std::string("running"));
                 partial.stats.setTable(convergence);
@@ -248,6 +303,10 @@ RenderResult render(const SceneDesc& desc, const RenderControl& control) {
             }
         }
         result.image = single ? std::move(singleImage) : acc.mean();
+        if (adaptive) {
+            result.image.aovs["samples"] = sampler->countLayer();
+            setAdaptiveStats(stats, sampler->summary(), adaptiveWarmupPasses(as.spp));
+        }
         const PassError e = acc.error(), ec = acc.error("caustic");
         stats.set("passes", "passes", int64_t(done), "passes");
         stats.set("passes", "passes_planned", int64_t(budget.passes), "passes");
@@ -260,8 +319,10 @@ RenderResult render(const SceneDesc& desc, const RenderControl& control) {
             stats.set("passes", "est_relative_rmse", e.relativeRmse, "");
             if (ec.known) stats.set("passes", "est_rmse_caustic", ec.rmse, "");
             stats.set("passes", "est_note",
-                      std::string("noise only: pixel variance across passes / passes; photon "
-                                  "bias not included"));
+                      std::string(adaptive ? "noise only: each pixel's passes as batches of its "
+                                             "samples (weighted); photon bias not included"
+                                           : "noise only: pixel variance across passes / "
+                                             "passes; photon bias not included"));
         }
         stats.setTable(convergence);
         result.stats = std::move(stats);

@@ -8,6 +8,7 @@
 #include "experiments/curves.h"
 #include "experiments/image_metrics.h"
 #include "experiments/plot.h"
+#include "experiments/sample_map.h"
 #include "sceneformat/parser.h"
 
 #include <algorithm>
@@ -21,9 +22,20 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// A method is an integrator, optionally with "+adaptive" (render.adaptive: true; without it the
+// study samples uniformly, whatever the default for time-limited renders).
+constexpr const char* kAdaptiveSuffix = "+adaptive";
+bool isAdaptive(const std::string& m) {
+    const std::string suffix = kAdaptiveSuffix;
+    return m.size() > suffix.size() &&
+           m.compare(m.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+std::string integratorOf(const std::string& m) {
+    return isAdaptive(m) ? m.substr(0, m.size() - std::string(kAdaptiveSuffix).size()) : m;
+}
 IntegratorKind kindOf(const std::string& m) {
     IntegratorKind k = IntegratorKind::Gpm;
-    integratorFromString(m, k);
+    integratorFromString(integratorOf(m), k);
     return k;
 }
 
@@ -135,7 +147,8 @@ SceneDesc budgetScene(const StudyOptions& a, const SceneDesc& base, const std::s
                       uint64_t photonUnit, double globalRatio, uint32_t b) {
     SceneDesc s = base;
     s.render.integrator = kindOf(m);
-    if (m == "pt") {
+    s.render.adaptive = isAdaptive(m);
+    if (integratorOf(m) == "pt") {
         s.render.spp = a.ptSpp * b;
     } else {
         s.render.photons.caustic = photonUnit * b;
@@ -206,10 +219,11 @@ bool runProgressive(const StudyOptions& a, const SceneDesc& base, uint64_t photo
             return false;
         }
         writeOutputs(final, s, a.outDir, m);
+        writeSampleMap(final.image, a.outDir, m); // METHOD.samples.png for +adaptive
         while (readings.size() < budgets.size()) readings.push_back(last);
         for (size_t i = 0; i < budgets.size(); ++i) {
             const Reading& rd = readings[i];
-            const uint64_t photons = m == "pt" ? 0 : photonUnit * rd.passes;
+            const uint64_t photons = integratorOf(m) == "pt" ? 0 : photonUnit * rd.passes;
             StudyRow row = measuredRow(m, budgets[i], s.render.spp * rd.passes, photons, rd.seconds,
                                        rd.image, ref);
             char line[160];
@@ -232,8 +246,9 @@ StudyResult runStudy(const StudyOptions& a) {
         return res;
     };
     for (auto& m : a.methods)
-        if (m != "pt" && m != "pm" && m != "gpm")
-            return fail(2, "--methods: unknown method \"" + m + "\" (pt, pm, gpm)");
+        if (const std::string i = integratorOf(m); i != "pt" && i != "pm" && i != "gpm")
+            return fail(2, "--methods: unknown method \"" + m +
+                               "\" (pt, pm, gpm, each optionally +adaptive)");
     if (a.budgets.empty()) return fail(2, "--budgets: at least one budget");
     ParseOptions opt;
     opt.allowedPaths = a.allowPaths;
@@ -294,9 +309,9 @@ StudyResult runStudy(const StudyOptions& a) {
             std::string name = m + "_b" + std::to_string(b);
             BatchResult br = renderBatchItem({s, a.outDir, name, true, a.cancel}, tagged(a, name));
             if (!br.ok) return fail(1, "error: " + name + ": " + br.error);
-            StudyRow row =
-                measuredRow(m, b, s.render.spp, m == "pt" ? 0 : s.render.photons.caustic,
-                            br.stats.number("phases", "total_s", br.wallSeconds), br.image, ref);
+            StudyRow row = measuredRow(
+                m, b, s.render.spp, integratorOf(m) == "pt" ? 0 : s.render.photons.caustic,
+                br.stats.number("phases", "total_s", br.wallSeconds), br.image, ref);
             row.skipped = br.skipped;
             char line[160];
             std::snprintf(line, sizeof line, "%s: %.2f s, RMSE %.4g%s", name.c_str(), row.seconds,

@@ -67,7 +67,8 @@ struct StudyResult {
 };
 
 // Renders, measures and writes OUT/study.{md,csv,json}, study_rmse.{png,svg} and, with a caustic
-// region, study_caustic_rmse.{png,svg}.
+// region, study_caustic_rmse.{png,svg}; progressive modes also write each method's final image as
+// OUT/METHOD.{exr,png,stats.*} (and METHOD.samples.png for a +adaptive method).
 StudyResult runStudy(const StudyOptions& options);
 
 } // namespace gpm

@@ -2,6 +2,7 @@
 #include "jobs/backend.h"
 
 #include "experiments/convergence_plot.h"
+#include "experiments/sample_map.h"
 
 namespace gpm::jobs {
 
@@ -20,6 +21,7 @@ RenderBackend engineBackend() {
                         const std::string& name) {
         gpm::writeOutputs(r, s, dir, name);
         writeConvergencePlot(r.stats, dir, name); // NAME.error.{svg,png} with passes
+        writeSampleMap(r.image, dir, name);       // NAME.samples.png, adaptive renders
     };
     return b;
 }

@@ -56,6 +56,9 @@ struct GroupingSettings {
 enum class Aov { Direct, Caustic, Indirect, Specular, Groups, Albedo, Normal };
 const char* toString(Aov a);
 
+// The pass count of a render bounded only by its time limit or target error (the most allowed).
+constexpr uint32_t kOpenEndedPasses = 1000000;
+
 struct RenderSettings {
     IntegratorKind integrator = IntegratorKind::Gpm;
     uint32_t width = 512, height = 512;
@@ -66,9 +69,12 @@ struct RenderSettings {
     // Progressive rendering (docs/progressive.md): independent passes of `spp` samples each,
     // averaged; it stops after `passes`, before a pass predicted to end past `timeLimit` seconds
     // (0 = none), or once the estimated relative RMSE is below `targetError` (0 = none).
-    uint32_t passes = 1;
+    uint32_t passes = 1; // kOpenEndedPasses when a time limit or target error is given alone
     float timeLimit = 0;
     float targetError = 0;
+    // Adaptive sampling (engine/progressive/adaptive_sampler.h): camera samples go where the
+    // error is after a few uniform passes. Unset: on for time_limit and target_error renders.
+    std::optional<bool> adaptive;
     SpectralMode spectral = SpectralMode::Auto;
     PhotonSettings photons;
     GroupingSettings grouping;

@@ -36,9 +36,10 @@ namespace {
 
 const std::vector<std::string> kTopKeys = {"version",   "name",   "render", "camera",
                                            "materials", "lights", "objects"};
-const std::vector<std::string> kRenderKeys = {
-    "integrator", "width",   "height",   "spp",  "max_depth", "seed",       "threads",
-    "spectral",   "photons", "grouping", "aovs", "passes",    "time_limit", "target_error"};
+const std::vector<std::string> kRenderKeys = {"integrator", "width",        "height",  "spp",
+                                              "max_depth",  "seed",         "threads", "spectral",
+                                              "photons",    "grouping",     "aovs",    "passes",
+                                              "time_limit", "target_error", "adaptive"};
 const std::vector<std::string> kPhotonKeys = {
     "caustic", "global", "nearest", "max_radius", "kernel", "final_gather", "pixel_reuse", "alpha"};
 const std::vector<std::string> kGroupingKeys = {"min_photons", "valid_fraction", "simplify_step",
@@ -142,6 +143,13 @@ void parseRender(const YAML::Node& n, Reader& rd, SceneDesc& s) {
         rd.readFloat(v, "render.time_limit", r.timeLimit, Range::closed(0, 7 * 24 * 3600));
     if (rebind(v, Reader::get(n, "target_error")).IsDefined())
         rd.readFloat(v, "render.target_error", r.targetError, Range::closed(0, 1));
+    // A time limit or target error without a pass count means "until then", not one pass.
+    if ((r.timeLimit > 0 || r.targetError > 0) && !Reader::get(n, "passes").IsDefined())
+        r.passes = kOpenEndedPasses;
+    if (rebind(v, Reader::get(n, "adaptive")).IsDefined()) {
+        bool on = false;
+        if (rd.readBool(v, "render.adaptive", on)) r.adaptive = on;
+    }
     if (rebind(v, Reader::get(n, "spectral")).IsDefined()) {
         int m = rd.readEnum(v, "render.spectral", kSpectral);
         if (m >= 0) r.spectral = SpectralMode(m);

@@ -7,16 +7,21 @@
 
 #include <atomic>
 #include <mutex>
+#include <stdexcept>
 
 namespace gpm {
 
 struct PixelLoop {
-    static void reset(PixelSink& s, size_t layers) {
+    static void reset(PixelSink& s, size_t layers, uint32_t samples, bool moments) {
         s.m_sum = Vec3f(0, 0, 0);
+        s.m_sumSq = Vec3d(0, 0, 0);
+        s.m_samples = samples;
+        s.m_moments = moments;
         s.m_aov.assign(layers, Vec3f(0, 0, 0));
         s.m_nan = 0;
     }
     static const Vec3f& sum(const PixelSink& s) { return s.m_sum; }
+    static const Vec3d& sumSq(const PixelSink& s) { return s.m_sumSq; }
     static const std::vector<Vec3f>& aov(const PixelSink& s) { return s.m_aov; }
     static uint64_t nan(const PixelSink& s) { return s.m_nan; }
 };
@@ -34,7 +39,14 @@ Image renderPixels(int width, int height, const PixelLoopOptions& opt, const Ren
     const int tilesX = (width + ts - 1) / ts;
     const int tileY0 = rowBegin / ts, tileY1 = (rowEnd + ts - 1) / ts;
     const int tileCount = tilesX * (tileY1 - tileY0);
-    const float invSpp = 1.0f / float(std::max<uint32_t>(1, opt.spp));
+    const uint32_t spp = std::max<uint32_t>(1, opt.spp);
+    const float invSpp = 1.0f / float(spp);
+    PassSamples* plan = opt.samples;
+    if (plan) {
+        if (plan->count.size() != size_t(width) * size_t(height))
+            throw std::invalid_argument("renderPixels: the sample plan is not the image's size");
+        plan->sumSquares.assign(plan->count.size(), Vec3d(0, 0, 0));
+    }
     std::atomic<uint64_t> nanSamples{0};
     std::atomic<int> tilesDone{0};
     std::atomic<bool> canceled{false};
@@ -69,13 +81,16 @@ Image renderPixels(int width, int height, const PixelLoopOptions& opt, const Ren
                 uint64_t tileNan = 0;
                 for (int y = y0; y < y1; ++y)
                     for (int x = x0; x < x1; ++x) {
-                        PixelLoop::reset(sink, layers.size());
+                        const size_t idx = size_t(y) * width + x;
+                        const uint32_t n = plan ? plan->count[idx] : spp;
+                        PixelLoop::reset(sink, layers.size(), n, plan != nullptr);
                         fn(x, y, sink);
-                        size_t idx = size_t(y) * width + x;
-                        img.pixels[idx] = PixelLoop::sum(sink) * invSpp;
+                        // 1/n as the uniform loop always took it: bit-identical images.
+                        const float inv = !plan ? invSpp : n > 0 ? 1.0f / float(n) : 0.0f;
+                        img.pixels[idx] = PixelLoop::sum(sink) * inv;
                         const auto& a = PixelLoop::aov(sink);
-                        for (size_t l = 0; l < layers.size(); ++l)
-                            (*layers[l])[idx] = a[l] * invSpp;
+                        for (size_t l = 0; l < layers.size(); ++l) (*layers[l])[idx] = a[l] * inv;
+                        if (plan) plan->sumSquares[idx] = PixelLoop::sumSq(sink);
                         tileNan += PixelLoop::nan(sink);
                     }
                 nanSamples += tileNan;
@@ -89,10 +104,12 @@ Image renderPixels(int width, int height, const PixelLoopOptions& opt, const Ren
     return img;
 }
 
-void setPassCounts(RenderStats& stats, int width, int height, uint32_t spp, uint64_t rays,
-                   double seconds, int64_t maxDepth) {
-    stats.set("counts", "samples", int64_t(uint64_t(width) * uint64_t(height) * spp), "samples");
-    stats.set("counts", "spp", int64_t(spp), "");
+void setPassCounts(RenderStats& stats, const PixelLoopOptions& opt, int width, int height,
+                   uint64_t rays, double seconds, int64_t maxDepth) {
+    const uint64_t samples =
+        opt.samples ? opt.samples->total : uint64_t(width) * uint64_t(height) * opt.spp;
+    stats.set("counts", "samples", int64_t(samples), "samples");
+    stats.set("counts", "spp", int64_t(opt.spp), "");
     stats.set("counts", "rays", int64_t(rays), "rays");
     stats.set("counts", "rays_per_s", seconds > 0 ? double(rays) / seconds : 0.0, "rays/s");
     stats.set("counts", "max_depth", maxDepth, "");

@@ -42,11 +42,17 @@ class PixelSink {
 public:
     // Adds one camera sample's RGB (already converted from the spectrum).
     void addSample(const Vec3f& rgb) {
-        if (isFinite(rgb))
+        if (isFinite(rgb)) {
             m_sum += rgb;
-        else
+            if (m_moments)
+                m_sumSq +=
+                    Vec3d(rgb.x * double(rgb.x), rgb.y * double(rgb.y), rgb.z * double(rgb.z));
+        } else {
             ++m_nan;
+        }
     }
+    // How many camera samples this pixel takes in this pass (render.spp, or the adaptive plan's).
+    uint32_t samples() const { return m_samples; }
     // Adds one sample's value for AOV layer `layer` (index into the names given to
     // renderPixels); call once per sample per layer (or less: missing samples count as 0).
     void addAov(size_t layer, const Vec3f& value) {
@@ -60,12 +66,18 @@ public:
 private:
     friend struct PixelLoop;
     Vec3f m_sum{0, 0, 0};
+    Vec3d m_sumSq{0, 0, 0};
     std::vector<Vec3f> m_aov;
     uint64_t m_nan = 0;
+    uint32_t m_samples = 1;
+    bool m_moments = false;
 };
 
 struct PixelLoopOptions {
-    uint32_t spp = 1;                  // the divisor: the image is the sum over samples / spp
+    uint32_t spp = 1; // samples per pixel (PixelSink::samples); the image is their mean
+    // Adaptive passes: per-pixel sample counts instead of spp, and the sums of squares written
+    // back (PassSamples); a pixel of 0 samples is black in the pass image.
+    PassSamples* samples = nullptr;
     std::vector<std::string> aovNames; // layers written into Image::aovs
     std::string phase = "render";      // RenderProgress::phase
     double progressBase = 0;           // overall = base + fraction·span
@@ -85,9 +97,9 @@ Image renderPixels(int width, int height, const PixelLoopOptions& options,
                    const RenderControl& control, RenderStats& stats, const PixelFunction& fn);
 
 // The render pass's "counts" (samples, spp, rays, rays per second of `seconds`, max_depth), as
-// every integrator reports them.
-void setPassCounts(RenderStats& stats, int width, int height, uint32_t spp, uint64_t rays,
-                   double seconds, int64_t maxDepth);
+// every integrator reports them: samples from the adaptive plan when there is one.
+void setPassCounts(RenderStats& stats, const PixelLoopOptions& options, int width, int height,
+                   uint64_t rays, double seconds, int64_t maxDepth);
 
 // Sampler for the pixel sample (x, y, s): deterministic for any thread count.
 inline Rng pixelRng(uint64_t seed, int width, int x, int y, uint32_t sample) {

@@ -103,6 +103,7 @@ RenderResult PathTracer::render(const Scene& scene, const SceneDesc& desc, const
         aovSpecular = -1;
     PixelLoopOptions opt;
     opt.spp = st.spp;
+    opt.samples = pass.samples;
     for (Aov a : desc.render.aovs) {
         int idx = int(opt.aovNames.size());
         switch (a) {
@@ -159,7 +160,7 @@ RenderResult PathTracer::render(const Scene& scene, const SceneDesc& desc, const
     uint64_t rays0 = scene.rayCount();
     double t0 = nowSeconds();
     result.image = renderPixels(W, H, opt, control, stats, [&](int x, int y, PixelSink& sink) {
-        for (uint32_t s = 0; s < st.spp; ++s) {
+        for (uint32_t s = 0; s < sink.samples(); ++s) {
             Rng rng = pixelRng(st.seed, W, x, y, s);
             SampledWavelengths wl = sc.sampleWavelengths(rng.uniform());
             Ray ray = generateCameraRay(scene, x, y, rng);
@@ -176,7 +177,7 @@ RenderResult PathTracer::render(const Scene& scene, const SceneDesc& desc, const
     double dt = nowSeconds() - t0;
     uint64_t rays = scene.rayCount() - rays0;
     stats.set("phases", "render_s", dt, "s");
-    setPassCounts(stats, W, H, st.spp, rays, dt, st.maxDepth);
+    setPassCounts(stats, opt, W, H, rays, dt, st.maxDepth);
     return result;
 }
 

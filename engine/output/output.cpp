@@ -80,11 +80,19 @@ void writeExr(const std::string& path, const Image& image, bool floatExr,
     OIIO::ImageSpec spec(image.width, image.height, nch,
                          floatExr ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::HALF);
     spec.channelnames = {"R", "G", "B"};
+    // Counts stay exact in float: half holds integers only to 2048 and overflows at 65504.
+    const OIIO::TypeDesc base = floatExr ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::HALF;
+    std::vector<OIIO::TypeDesc> formats(3, base);
+    bool mixed = false;
     for (auto& [name, layer] : image.aovs) {
         spec.channelnames.push_back(name + ".R");
         spec.channelnames.push_back(name + ".G");
         spec.channelnames.push_back(name + ".B");
+        const bool count = name == "samples";
+        mixed = mixed || (count && !floatExr);
+        formats.insert(formats.end(), 3, count ? OIIO::TypeDesc::FLOAT : base);
     }
+    if (mixed) spec.channelformats = formats;
     spec.attribute("compression", "zip");
     for (auto& [k, v] : metadata) spec.attribute("gpm:" + k, v);
     spec.attribute("Software", std::string("gpm ") + gpmVersion());

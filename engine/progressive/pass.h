@@ -4,10 +4,12 @@
 // timing (gpm's carried beams also read the passes before it).
 #pragma once
 
+#include "core/math.h"
 #include "core/rng.h"
 
 #include <cmath>
 #include <cstdint>
+#include <vector>
 
 namespace gpm {
 
@@ -15,10 +17,22 @@ namespace gpm {
 // (i + α) / (i + 1) of the one before (Knaus & Zwicker 2011), so bias and variance both vanish.
 constexpr double kProgressiveAlpha = 2.0 / 3.0;
 
+// An adaptive pass's camera samples (engine/progressive/adaptive_sampler.h): how many each pixel
+// takes, planned before the pass, and what the pixel loop measured of them. Pixel (x, y) takes
+// samples 0 .. count - 1 of its stream, so its samples follow from the pass and the pixel only.
+struct PassSamples {
+    std::vector<uint32_t> count;   // per pixel, row-major (in)
+    uint64_t total = 0;            // the sum of count
+    std::vector<Vec3d> sumSquares; // per pixel: the sum over its samples of each channel squared
+};
+
 struct PassInfo {
     uint32_t index = 0;     // 0-based
     uint64_t seed = 1;      // passSeed(render.seed, index): photons and camera samples
     float radiusScale2 = 1; // the photon estimate disk's squared radius, relative to pass 0's
+    // Adaptive sampling: this pass's per-pixel sample counts (the pixel loop writes sumSquares);
+    // null: render.spp samples in every pixel.
+    PassSamples* samples = nullptr;
 };
 
 // Pass 0 keeps the scene's seed (a 1-pass render is what gpm rendered before passes existed);

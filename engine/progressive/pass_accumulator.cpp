@@ -15,19 +15,40 @@ bool PassAccumulator::hasLayer(const std::string& layer) const {
     return layer.empty() ? m_passes > 0 : m_aovs.count(layer) > 0;
 }
 
-void PassAccumulator::accumulate(Layer& l, const std::vector<Vec3f>& px, bool squares) {
+void PassAccumulator::accumulate(Layer& l, const std::vector<Vec3f>& px, bool squares,
+                                 const std::vector<uint32_t>* counts) const {
     if (l.sum.empty()) l.sum.assign(px.size() * 3, 0.0);
     if (squares && l.sumSq.empty()) l.sumSq.assign(px.size() * 3, 0.0);
-    for (size_t i = 0; i < px.size(); ++i)
+    if (!counts) {
+        for (size_t i = 0; i < px.size(); ++i)
+            for (int c = 0; c < 3; ++c) {
+                const double v = double(px[i][c]);
+                l.sum[3 * i + size_t(c)] += v;
+                if (squares) l.sumSq[3 * i + size_t(c)] += v * v;
+            }
+        return;
+    }
+    if (squares && l.cross.empty()) l.cross.assign(px.size() * 3, 0.0);
+    for (size_t i = 0; i < px.size(); ++i) {
+        const double n = double((*counts)[i]);
+        if (n == 0) continue;
         for (int c = 0; c < 3; ++c) {
-            const double v = double(px[i][c]);
-            l.sum[3 * i + size_t(c)] += v;
-            if (squares) l.sumSq[3 * i + size_t(c)] += v * v;
+            const double nv = n * double(px[i][c]);
+            l.sum[3 * i + size_t(c)] += nv;
+            if (squares) {
+                l.sumSq[3 * i + size_t(c)] += nv * nv;
+                l.cross[3 * i + size_t(c)] += n * nv;
+            }
         }
+    }
 }
 
-void PassAccumulator::add(const Image& pass) {
+void PassAccumulator::add(const Image& pass, const std::vector<uint32_t>* counts) {
     const size_t n = size_t(m_width) * size_t(m_height);
+    if (m_passes > 0 && m_weighted != (counts != nullptr))
+        throw std::invalid_argument("PassAccumulator: passes with and without sample counts");
+    if (counts && counts->size() != n)
+        throw std::invalid_argument("PassAccumulator: sample counts are not the image's size");
     if (pass.width != m_width || pass.height != m_height || pass.pixels.size() != n)
         throw std::invalid_argument("PassAccumulator: pass image is " + std::to_string(pass.width) +
                                     "x" + std::to_string(pass.height) + ", expected " +
@@ -40,11 +61,22 @@ void PassAccumulator::add(const Image& pass) {
         if (m_passes > 0 && !m_aovs.count(name))
             throw std::invalid_argument("PassAccumulator: AOV \"" + name + "\" is new");
     }
-    accumulate(m_image, pass.pixels, true);
+    accumulate(m_image, pass.pixels, true, counts);
     for (const auto& [name, layer] : pass.aovs) {
         const bool squares =
             std::find(m_errorLayers.begin(), m_errorLayers.end(), name) != m_errorLayers.end();
-        accumulate(m_aovs[name], layer, squares);
+        accumulate(m_aovs[name], layer, squares, counts);
+    }
+    if (counts) {
+        m_weighted = true;
+        if (m_count.empty())
+            m_count.assign(n, 0.0), m_countSq.assign(n, 0.0), m_batches.assign(n, 0);
+        for (size_t i = 0; i < n; ++i) {
+            const double c = double((*counts)[i]);
+            m_count[i] += c;
+            m_countSq[i] += c * c;
+            m_batches[i] += c > 0 ? 1 : 0;
+        }
     }
     ++m_passes;
 }
@@ -55,16 +87,40 @@ Image PassAccumulator::mean() const {
     const double inv = 1.0 / double(m_passes);
     auto fill = [&](const Layer& l, std::vector<Vec3f>& out) {
         out.resize(size_t(m_width) * size_t(m_height));
-        for (size_t i = 0; i < out.size(); ++i)
-            out[i] = Vec3f(float(l.sum[3 * i] * inv), float(l.sum[3 * i + 1] * inv),
-                           float(l.sum[3 * i + 2] * inv));
+        for (size_t i = 0; i < out.size(); ++i) {
+            const double w = !m_weighted ? inv : m_count[i] > 0 ? 1.0 / m_count[i] : 0.0;
+            out[i] = Vec3f(float(l.sum[3 * i] * w), float(l.sum[3 * i + 1] * w),
+                           float(l.sum[3 * i + 2] * w));
+        }
     };
     fill(m_image, img.pixels);
     for (const auto& [name, l] : m_aovs) fill(l, img.aovs[name]);
     return img;
 }
 
+PassError PassAccumulator::weightedErrorOf(const Layer& l) const {
+    PassError e;
+    if (m_passes < 2 || l.sumSq.empty() || l.cross.empty()) return e;
+    double var = 0, level = 0;
+    for (size_t i = 0; i < l.sum.size(); ++i) {
+        const size_t px = i / 3;
+        const double N = m_count[px], k = double(m_batches[px]);
+        if (N <= 0) continue;
+        const double m = l.sum[i] / N;
+        level += std::abs(m);
+        if (k < 2) continue; // one batch: no spread to measure (adaptive passes never leave one)
+        const double spread = l.sumSq[i] - 2 * m * l.cross[i] + m * m * m_countSq[px];
+        var += k / (k - 1) * std::max(0.0, spread) / (N * N);
+    }
+    const double count = double(std::max<size_t>(1, l.sum.size()));
+    e.rmse = std::sqrt(var / count);
+    e.relativeRmse = level > 0 ? e.rmse / (level / count) : 0.0;
+    e.known = true;
+    return e;
+}
+
 PassError PassAccumulator::errorOf(const Layer& l) const {
+    if (m_weighted) return weightedErrorOf(l);
     PassError e;
     if (m_passes < 2 || l.sumSq.empty()) return e;
     const double n = double(m_passes);

@@ -3,6 +3,12 @@
 // every pass (pixel variance across passes / passes done). It measures noise only: the bias of a
 // photon estimate is the same in every pass's expectation and does not show here (the
 // consistency tests measure it; docs/progressive.md).
+//
+// Adaptive passes (engine/progressive/adaptive_sampler.h) give pixels different sample counts:
+// then each pass's pixel value is weighted by its count n, so a pixel is the mean of its own
+// samples, and the error of that weighted mean is estimated from the passes as batches of unequal
+// size: Var = k/(k-1) · Σ n² (v - m)² / (Σ n)² over the k passes that sampled the pixel (equal
+// counts give the uniform estimate above).
 #pragma once
 
 #include "core/image.h"
@@ -27,8 +33,10 @@ public:
     PassAccumulator(int width, int height, std::vector<std::string> errorLayers = {"caustic"});
 
     // Adds one pass's image (sums in pass order: the mean is bit-identical however the passes
-    // were scheduled). Throws std::invalid_argument on a size or layer mismatch.
-    void add(const Image& pass);
+    // were scheduled). With `counts` (per pixel, the pass's samples) the pass is weighted by
+    // them; either every pass has counts or none. Throws std::invalid_argument on a size or layer
+    // mismatch.
+    void add(const Image& pass, const std::vector<uint32_t>* counts = nullptr);
     uint32_t passes() const { return m_passes; }
 
     // The mean of the passes added (empty image before the first).
@@ -39,13 +47,21 @@ public:
 
 private:
     struct Layer {
-        std::vector<double> sum, sumSq; // sumSq only for the error layers
+        // Per channel value: Σ w v, Σ (w v)² (error layers), Σ w² v (weighted error layers);
+        // w = 1 without counts, n with them.
+        std::vector<double> sum, sumSq, cross;
     };
-    static void accumulate(Layer& l, const std::vector<Vec3f>& px, bool squares);
+    void accumulate(Layer& l, const std::vector<Vec3f>& px, bool squares,
+                    const std::vector<uint32_t>* counts) const;
     PassError errorOf(const Layer& l) const;
+    PassError weightedErrorOf(const Layer& l) const;
 
     int m_width, m_height;
     uint32_t m_passes = 0;
+    bool m_weighted = false;
+    // Weighted passes, per pixel: Σ n, Σ n², and the passes with n > 0.
+    std::vector<double> m_count, m_countSq;
+    std::vector<uint32_t> m_batches;
     std::vector<std::string> m_errorLayers;
     Layer m_image;
     std::map<std::string, Layer> m_aovs;

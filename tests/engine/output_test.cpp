@@ -87,6 +87,23 @@ TEST(Output, WritesExrPngAndStatsAtomically) {
         EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
 }
 
+// An adaptive render's sample counts stay exact in a half EXR (float channels for that layer):
+// half would round 30,001 and turn 100,000 into infinity.
+TEST(Output, SampleCountsAreExactInAHalfExr) {
+    Image img(3, 1);
+    img.pixels = {Vec3f(0.1f), Vec3f(0.2f), Vec3f(0.3f)};
+    img.aovs["samples"] = {Vec3f(16), Vec3f(30001), Vec3f(100000)};
+    img.aovs["direct"] = {Vec3f(0.5f), Vec3f(0.5f), Vec3f(0.5f)};
+    fs::path dir = freshDir("samples_layer");
+    writeExr((dir / "c.exr").string(), img, false, {});
+    Image back = readExr((dir / "c.exr").string());
+    ASSERT_TRUE(back.aovs.count("samples"));
+    EXPECT_EQ(back.aovs["samples"][1], Vec3f(30001));
+    EXPECT_EQ(back.aovs["samples"][2], Vec3f(100000));
+    EXPECT_NEAR(back.aovs["direct"][0].x, 0.5f, 1e-3f);
+    EXPECT_NEAR(back.pixels[2].x, 0.3f, 1e-3f);
+}
+
 TEST(RenderCommand, RendersAFileAndRejectsABadOne) {
     fs::path dir = freshDir("cli");
     std::ofstream(dir / "tiny.yaml") << R"(version: 1

@@ -60,12 +60,14 @@ TEST(CatalogCommand, RerunSkipsCompleteItemsAndRedoesBrokenOnes) {
     EXPECT_EQ(count(csv, "\n"), 3u) << csv; // header + 2 items
     EXPECT_EQ(csv.rfind("item,ball.radius,integrator,", 0), 0u) << csv;
     EXPECT_NE(csv.find("\nradius=0.2,0.2,pt,"), std::string::npos) << csv;
-    EXPECT_NE(gpm::test::readAll(out / "two.table.md").find("| radius=0.3 | 0.3 | pt |"), std::string::npos);
+    EXPECT_NE(gpm::test::readAll(out / "two.table.md").find("| radius=0.3 | 0.3 | pt |"),
+              std::string::npos);
     EXPECT_TRUE(fs::exists(out / "radius=0.2.exr"));
 
     // Second run: both complete.
     ASSERT_EQ(run("catalog " + (d / "two.yaml").string() + " -o " + out.string(), d / "2.log"), 0);
-    EXPECT_EQ(count(gpm::test::readAll(d / "2.log"), "complete, skipped"), 2u) << gpm::test::readAll(d / "2.log");
+    EXPECT_EQ(count(gpm::test::readAll(d / "2.log"), "complete, skipped"), 2u)
+        << gpm::test::readAll(d / "2.log");
 
     // Truncate one item's EXR and change nothing else: only that item renders again.
     std::vector<fs::path> exrs;
@@ -119,7 +121,8 @@ TEST(StudyCommand, ParsesOptionsAndWritesThePage) {
     EXPECT_EQ(run("study " + (d / "base.yaml").string() + " --methods pt,xx -o " + out.string(),
                   d / "bad.log"),
               2);
-    EXPECT_NE(gpm::test::readAll(d / "bad.log").find("gpm: --methods: unknown method \"xx\""), std::string::npos)
+    EXPECT_NE(gpm::test::readAll(d / "bad.log").find("gpm: --methods: unknown method \"xx\""),
+              std::string::npos)
         << gpm::test::readAll(d / "bad.log");
     fs::remove_all(d);
 }
@@ -148,5 +151,27 @@ TEST(ReproduceCommand, LeakExperimentWritesTableAndMeasuredFinding) {
     EXPECT_NE(finding.find(": holds."), std::string::npos) << finding;
     EXPECT_TRUE(fs::exists(out / "results"));
     EXPECT_TRUE(fs::exists(out / "results.json"));
+    fs::remove_all(d);
+}
+
+// `gpm render --adaptive` writes the samples layer's heat map next to the image and says how the
+// samples were spread; --no-adaptive overrides a time limit's default.
+TEST(RenderCommand, AdaptiveFlagsWriteTheSampleMapOrNot) {
+    fs::path d = batchDir("adaptive");
+    writeTinyScene(d);
+    const std::string scene = (d / "base.yaml").string();
+    ASSERT_EQ(run("render " + scene + " -o " + (d / "a").string() + " --passes 4 --adaptive",
+                  d / "a.log"),
+              0)
+        << gpm::test::readAll(d / "a.log");
+    EXPECT_TRUE(fs::exists(d / "a" / "tiny.samples.png")) << gpm::test::readAll(d / "a.log");
+    EXPECT_NE(gpm::test::readAll(d / "a.log").find("adaptive sampling: "), std::string::npos);
+    ASSERT_EQ(run("render " + scene + " -o " + (d / "u").string() +
+                      " --passes 4 --time-limit 600 --no-adaptive",
+                  d / "u.log"),
+              0)
+        << gpm::test::readAll(d / "u.log");
+    EXPECT_TRUE(fs::exists(d / "u" / "tiny.exr"));
+    EXPECT_FALSE(fs::exists(d / "u" / "tiny.samples.png"));
     fs::remove_all(d);
 }

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace gpm::test {
@@ -76,6 +77,23 @@ inline double meanRadiance(const std::vector<Vec3f>& px, const std::vector<char>
         ++n;
     }
     return n ? s / double(n) : 0.0;
+}
+
+// The pixels that differ, bit for bit, between two images of one size.
+inline size_t differingPixels(const Image& a, const Image& b) {
+    EXPECT_EQ(a.pixels.size(), b.pixels.size());
+    size_t n = 0;
+    for (size_t i = 0; i < std::min(a.pixels.size(), b.pixels.size()); ++i)
+        n += !(a.pixels[i] == b.pixels[i]);
+    return n;
+}
+
+// The scene rendered on one thread and then on two (the images must be bit-identical).
+inline std::pair<RenderResult, RenderResult> renderOnOneAndTwoThreads(SceneDesc d) {
+    d.render.threads = 1;
+    RenderResult one = render(d);
+    d.render.threads = 2;
+    return {std::move(one), render(d)};
 }
 
 // The caustic region: pixels whose caustic estimate is above a fifth of the brightest.

@@ -147,17 +147,10 @@ TEST(ProgressiveRender, BitIdenticalForOneAndTwoThreadsWithFourPasses) {
         SceneDesc d = parseOrDie(glassSphereScene(
             std::string("integrator: ") + integrator +
             ", width: 40, height: 30, spp: 2, passes: 4, photons: {caustic: 4000, global: 2000}"));
-        d.render.threads = 1;
-        RenderResult a = render(d);
-        d.render.threads = 2;
-        RenderResult b = render(d);
-        ASSERT_EQ(a.image.pixels.size(), b.image.pixels.size());
+        auto [a, b] = renderOnOneAndTwoThreads(d);
         EXPECT_EQ(a.stats.number("passes", "passes"), 4) << integrator;
         EXPECT_EQ(stopReason(a.stats), "passes");
-        size_t differing = 0;
-        for (size_t i = 0; i < a.image.pixels.size(); ++i)
-            differing += !(a.image.pixels[i] == b.image.pixels[i]);
-        EXPECT_EQ(differing, 0u) << integrator;
+        EXPECT_EQ(differingPixels(a.image, b.image), 0u) << integrator;
         // Four passes are not one pass four times: the passes have their own seeds.
         d.render.passes = 1;
         RenderResult one = render(d);

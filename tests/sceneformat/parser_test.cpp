@@ -79,6 +79,38 @@ lights: [{type: environment, color: 0.2}]
     EXPECT_FLOAT_EQ(s.camera.focusDistance, 3);
 }
 
+// A time limit or target error alone renders passes until it stops them; with `passes` given,
+// whichever ends first.
+TEST(Parser, TimeLimitOrTargetAloneMeansOpenEndedPasses) {
+    const std::string head = "version: 1\nrender:\n  integrator: pt\n";
+    const std::string lights = "lights: [{type: environment, color: 0.2}]\n";
+    EXPECT_EQ(parseOk(head + lights).render.passes, 1u);
+    EXPECT_EQ(parseOk(head + "  time_limit: 30\n" + lights).render.passes, kOpenEndedPasses);
+    EXPECT_EQ(parseOk(head + "  target_error: 0.01\n" + lights).render.passes, kOpenEndedPasses);
+    EXPECT_EQ(parseOk(head + "  time_limit: 30\n  passes: 3\n" + lights).render.passes, 3u);
+}
+
+// render.adaptive: unset (on only with a time limit or target), or a boolean; printed (and so
+// hashed) only when set, so scenes without it print as before.
+TEST(Parser, AdaptiveKeyIsABooleanPrintedOnlyWhenSet) {
+    const std::string head = "version: 1\nrender:\n  integrator: pt\n";
+    const std::string lights = "lights: [{type: environment, color: 0.2}]\n";
+    SceneDesc unset = parseOk(head + lights);
+    EXPECT_FALSE(unset.render.adaptive.has_value());
+    EXPECT_EQ(printScene(unset).find("adaptive"), std::string::npos);
+    for (bool on : {true, false}) {
+        SceneDesc s = parseOk(head + "  adaptive: " + (on ? "true" : "false") + "\n" + lights);
+        ASSERT_TRUE(s.render.adaptive.has_value());
+        EXPECT_EQ(*s.render.adaptive, on);
+        SceneDesc again = parseOk(printScene(s));
+        EXPECT_EQ(again.render, s.render);
+    }
+    std::vector<SceneError> errs = parseErrors(head + "  adaptive: sometimes\n" + lights);
+    ASSERT_EQ(errs.size(), 1u);
+    EXPECT_EQ(errs[0].path, "render.adaptive");
+    EXPECT_EQ(std::make_pair(errs[0].line, errs[0].column), std::make_pair(4, 13));
+}
+
 TEST(Parser, GroupingKeys) {
     SceneDesc s = parseOk(R"(version: 1
 render:

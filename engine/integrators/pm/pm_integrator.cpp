@@ -216,6 +216,7 @@ Image PhotonMapIntegrator::renderPass(const Scene& scene, const SceneDesc& desc,
     // ---- AOV layers ----
     PixelLoopOptions opt;
     opt.spp = spp;
+    opt.samples = passInfo.samples;
     opt.progressBase = 0.3;
     opt.progressSpan = 0.7;
     opt.rowBegin = rowBegin, opt.rowEnd = rowEnd;
@@ -263,7 +264,7 @@ Image PhotonMapIntegrator::renderPass(const Scene& scene, const SceneDesc& desc,
             if (th.global) th.global->resetSearchHint();
         }
         th.lastX = x, th.lastY = y;
-        for (uint32_t s = 0; s < spp; ++s) {
+        for (uint32_t s = 0; s < sink.samples(); ++s) {
             Rng rng = pixelRng(passInfo.seed, W, x, y, s);
             SampledWavelengths wl = sc.sampleWavelengths(rng.uniform());
             Ray ray = generateCameraRay(scene, x, y, rng);
@@ -364,7 +365,7 @@ Image PhotonMapIntegrator::renderPass(const Scene& scene, const SceneDesc& desc,
     stats.set("photons", "radius_scale", std::sqrt(double(passInfo.radiusScale2)),
               "of the k-nearest radius");
     stats.set("photons", "kernel", std::string(toString(ps.kernel)));
-    setPassCounts(stats, W, H, spp, rays, dt, rs.maxDepth);
+    setPassCounts(stats, opt, W, H, rays, dt, rs.maxDepth);
     return image;
 }
 
