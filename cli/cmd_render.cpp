@@ -57,16 +57,8 @@ public:
             bar.resize(width, '.');
             char etaText[32] = "--";
             if (eta >= 0) std::snprintf(etaText, sizeof etaText, "%.0fs", eta);
-            std::string pass;
-            if (p.passesPlanned != 1) {
-                pass = " pass " + std::to_string(p.pass);
-                if (p.passesPlanned > 1) pass += "/" + std::to_string(p.passesPlanned);
-                if (p.estimatedError >= 0) {
-                    char e[32];
-                    std::snprintf(e, sizeof e, " err %.2g", p.estimatedError);
-                    pass += e;
-                }
-            }
+            std::string pass = describePass(p, true);
+            if (!pass.empty()) pass = " " + pass;
             std::fprintf(stderr, "\r[%s] %3.0f%% %-8s%s %5.1fs elapsed, ETA %s   ", bar.c_str(),
                          p.overall * 100, p.phase.c_str(), pass.c_str(), elapsed, etaText);
             std::fflush(stderr);
@@ -76,15 +68,8 @@ public:
             // A progressive render changes phase every pass: a line per 10% only, with its pass.
             const bool newPhase = p.passesPlanned == 1 && p.phase != m_phase;
             if (newPhase || decile > m_decile) {
-                std::string pass;
-                if (p.passesPlanned != 1) {
-                    pass = ", pass " + std::to_string(p.pass);
-                    if (p.estimatedError >= 0) {
-                        char e[48];
-                        std::snprintf(e, sizeof e, ", estimated error %.3g", p.estimatedError);
-                        pass += e;
-                    }
-                }
+                std::string pass = describePass(p);
+                if (!pass.empty()) pass = ", " + pass;
                 std::fprintf(stderr, "progress: %s %.0f%% (%.1fs elapsed%s%s)\n", p.phase.c_str(),
                              p.overall * 100, elapsed,
                              eta >= 0 ? (", ETA " + std::to_string(int(eta)) + "s").c_str() : "",

@@ -6,6 +6,7 @@
 #include "core/stats.h"
 
 #include <atomic>
+#include <cstdio>
 #include <exception>
 #include <functional>
 #include <string>
@@ -25,6 +26,22 @@ struct RenderProgress {
     double timeBudget = 0;
     double estimatedError = -1;
 };
+
+// A progressive render's pass in words, as the CLI and the job queue show it: "pass 3/16,
+// estimated error 0.021" ("pass 3" on a time budget, the error from the second pass on);
+// `compact` gives "pass 3/16 err 0.021" for a progress bar. Empty for a one-pass render.
+inline std::string describePass(const RenderProgress& p, bool compact = false) {
+    if (p.passesPlanned == 1) return "";
+    std::string s = "pass " + std::to_string(p.pass);
+    if (p.passesPlanned > 1) s += "/" + std::to_string(p.passesPlanned);
+    if (p.estimatedError >= 0) {
+        char e[48];
+        std::snprintf(e, sizeof e, compact ? " err %.2g" : ", estimated error %.3g",
+                      p.estimatedError);
+        s += e;
+    }
+    return s;
+}
 
 enum class LogLevel { Debug, Info, Warn, Error };
 

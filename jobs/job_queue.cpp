@@ -304,15 +304,8 @@ void JobQueue::runJob(Job job) {
             // A progressive render says its pass and its estimated relative RMSE so far:
             // "render pass 3/16, estimated error 0.021" ("render pass 3" on a time budget).
             r->phase = p.phase;
-            if (p.passesPlanned != 1 && p.phase != "done") {
-                r->phase += " pass " + std::to_string(p.pass) +
-                            (p.passesPlanned > 1 ? "/" + std::to_string(p.passesPlanned) : "");
-                if (p.estimatedError >= 0) {
-                    char e[48];
-                    std::snprintf(e, sizeof e, ", estimated error %.3g", p.estimatedError);
-                    r->phase += e;
-                }
-            }
+            if (const std::string pass = describePass(p); !pass.empty() && p.phase != "done")
+                r->phase += " " + pass;
             r->fraction = p.overall;
             r->dirty = true;
         };

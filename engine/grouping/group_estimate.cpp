@@ -251,7 +251,7 @@ float GroupedPhotonMap::groupCoverage(uint32_t gi, const Vec3f& p, const Vec3f& 
 }
 
 bool GroupedPhotonMap::gatherWeighted(QueryContext& ctx, const Vec3f& p, const Vec3f& n, uint32_t k,
-                                      float maxDist2, KernelKind kernel,
+                                      float maxDist2, KernelKind kernel, float radiusScale2,
                                       WeightedGather& out) const {
     if (!m_settings.coverageNormalisation) return false;
     GroupQueryContext& qc = contextOf(ctx);
@@ -310,7 +310,7 @@ bool GroupedPhotonMap::gatherWeighted(QueryContext& ctx, const Vec3f& p, const V
         std::vector<GatheredPhoton>& found = out.lambertian ? qc.m_found : out.photons;
         gatherFrom(qc, large, p, k, maxDist2, found);
         if (!found.empty()) {
-            const float scale2 = ctx.radiusScale2;
+            const float scale2 = radiusScale2;
             const float r2 = estimateRadius2Of(found, k, maxDist2) * (scale2 < 1 ? scale2 : 1.0f);
             const bool exhausted = scale2 >= 1 && found.size() < k && !(maxDist2 < INFINITY);
             out.radius2 = r2;
@@ -384,7 +384,7 @@ bool GroupedPhotonMap::gatherWeighted(QueryContext& ctx, const Vec3f& p, const V
     // becomes local and its bias (the flat density over a beam that is not flat) vanishes as the
     // passes go on (docs/progressive.md).
     const bool capped = maxDist2 < INFINITY;
-    const float smallScale2 = ctx.radiusScale2 < 1 ? ctx.radiusScale2 : 1.0f;
+    const float smallScale2 = radiusScale2 < 1 ? radiusScale2 : 1.0f;
     for (size_t si = 0; si < struck.size(); ++si) {
         const uint32_t g = struck[si];
         if (m_groupPhotons[g] > k) continue;

@@ -134,7 +134,8 @@ public:
     // O(1), no photon read). With a max_radius cap, or a boundary without area, its photons are
     // weighted instead over a disk holding its whole boundary, divided by its share of that disk.
     bool gatherWeighted(QueryContext& ctx, const Vec3f& p, const Vec3f& n, uint32_t k,
-                        float maxDist2, KernelKind kernel, WeightedGather& out) const override;
+                        float maxDist2, KernelKind kernel, float radiusScale2,
+                        WeightedGather& out) const override;
     bool region(QueryContext& ctx, const Vec3f& p, const Vec3f& n,
                 std::vector<RegionEntry>& out) const override;
     bool regionIds(QueryContext& ctx, const Vec3f& p, const Vec3f& n,

@@ -137,10 +137,9 @@ RadianceEstimate estimateRadiance(const PhotonLookup& lookup, QueryContext& ctx,
     if (lookup.empty() || s.nearest == 0) return {};
     WeightedGather& weighted = ctx.weighted;
     weighted.lambertian = constantBsdf;
-    ctx.radiusScale2 = s.radiusScale2;
     float maxD2 =
         s.maxRadius > 0 ? s.maxRadius * s.maxRadius : std::numeric_limits<float>::infinity();
-    if (lookup.gatherWeighted(ctx, p, n, s.nearest, maxD2, s.kernel, weighted))
+    if (lookup.gatherWeighted(ctx, p, n, s.nearest, maxD2, s.kernel, s.radiusScale2, weighted))
         return estimateFromWeighted(weighted, lookup.powerScale(), n, std::forward<Bsdf>(bsdf));
     std::vector<GatheredPhoton>& gathered = ctx.gathered;
     lookup.gather(ctx, p, n, s.nearest, maxD2, gathered);

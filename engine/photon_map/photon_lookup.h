@@ -56,9 +56,6 @@ public:
     // nearestWithHint. The render loop resets it at the start of every tile row.
     float searchHint2 = 0;
     void resetSearchHint() { searchHint2 = 0; }
-    // The estimate disk's squared-radius share for this query (EstimateSettings::radiusScale2,
-    // set by estimateRadiance): a lookup that weights its photons itself shrinks its disks by it.
-    float radiusScale2 = 1;
     // Scratch: a search's neighbours, an estimate's gathered and weighted photons.
     std::vector<PhotonNeighbor> neighbors;
     std::vector<GatheredPhoton> gathered;
@@ -100,11 +97,15 @@ public:
     // docs/gpm.md decision 8: each group's density over its own disk and boundary). Fills
     // out.photons and out.weight[i], the kernel weight of photons[i] already divided by the
     // covered kernel share where such photons can lie; out.radius2 is the estimate disk (for
-    // statistics and pixel reuse). Returns false when this lookup does not (then gather(),
-    // kernelWeight and kernelCoverage make the estimate).
+    // statistics and pixel reuse). `radiusScale2`: the share of its disks' squared radii the
+    // estimate keeps (EstimateSettings::radiusScale2, a later progressive pass's < 1). Returns
+    // false when this lookup does not (then gather(), kernelWeight and kernelCoverage make the
+    // estimate).
     virtual bool gatherWeighted(QueryContext& ctx, const Vec3f& p, const Vec3f& n, uint32_t k,
-                                float maxDist2, KernelKind kernel, WeightedGather& out) const {
-        (void)ctx, (void)p, (void)n, (void)k, (void)maxDist2, (void)kernel, (void)out;
+                                float maxDist2, KernelKind kernel, float radiusScale2,
+                                WeightedGather& out) const {
+        (void)ctx, (void)p, (void)n, (void)k, (void)maxDist2, (void)kernel, (void)radiusScale2;
+        (void)out;
         return false;
     }
     // Which photons this lookup can return at (p, n), for pixel reuse: a grouped map fills the

@@ -78,6 +78,19 @@ TEST(PassSchedule, StopsAtThePassCountAndAtTheTargetError) {
     EXPECT_EQ(e.reason(), StopReason::TargetError);
 }
 
+// The pass in words, as `gpm render` and the job queue show it.
+TEST(PassProgress, DescribedWithItsPlanAndError) {
+    RenderProgress p;
+    EXPECT_EQ(describePass(p), ""); // one pass: nothing to say
+    p.pass = 3, p.passesPlanned = 16;
+    EXPECT_EQ(describePass(p), "pass 3/16");
+    p.estimatedError = 0.0213;
+    EXPECT_EQ(describePass(p), "pass 3/16, estimated error 0.0213");
+    EXPECT_EQ(describePass(p, true), "pass 3/16 err 0.021");
+    p.passesPlanned = 0; // a time budget: no plan
+    EXPECT_EQ(describePass(p), "pass 3, estimated error 0.0213");
+}
+
 TEST(PassSeeds, PassZeroKeepsTheSceneSeedAndLaterPassesDiffer) {
     EXPECT_EQ(passSeed(7, 0), 7u);
     EXPECT_NE(passSeed(7, 1), 7u);
