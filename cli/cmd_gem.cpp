@@ -1,11 +1,14 @@
 // `gpm gem --cut pear --ratio 1.6 [--diameter 1] [--table ...] ... [-o pear.ply]`: generates a
 // stone, prints its metrics and writes it as PLY, OBJ, OFF or STL (by extension) via OpenMesh.
+// `gpm gem --design FILE.asc [--diameter D] [-o mesh.ply]` does the same for a GemCad design.
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/System/omstream.hh>
 
 #include "cli/commands.h"
+#include "core/files.h"
 #include "sceneformat/gems/gem.h"
+#include "sceneformat/gems/gemcad.h"
 
 #include <cstdio>
 #include <map>
@@ -20,6 +23,7 @@ struct GemArgs {
     std::optional<float> ratio, diameter, table, crownAngle, pavilionAngle, girdle, star, lowerHalf,
         culet, corner;
     std::string output;
+    std::string design; // a GemCad .asc file instead of a generated cut
 };
 
 bool writeMesh(const MeshData& mesh, const std::string& path) {
@@ -34,7 +38,52 @@ bool writeMesh(const MeshData& mesh, const std::string& path) {
     return OpenMesh::IO::write_mesh(om, path);
 }
 
+// The lines both kinds of stone end with, and the mesh file when asked for.
+int finishStone(const MeshData& mesh, double pavilionDepth, double totalDepth, double volume,
+                const std::string& output) {
+    std::printf("pavilion depth  %.2f %%\n", 100 * pavilionDepth);
+    std::printf("total depth     %.2f %%\n", 100 * totalDepth);
+    std::printf("volume          %.6g (scene units^3)\n", volume);
+    if (!output.empty()) {
+        if (!writeMesh(mesh, output)) {
+            std::fprintf(stderr, "gpm gem: error: could not write %s\n", output.c_str());
+            return 1;
+        }
+        std::printf("wrote %s\n", output.c_str());
+    }
+    return 0;
+}
+
+int runDesign(const GemArgs& a) {
+    std::string text;
+    if (!readFile(a.design, text)) {
+        std::fprintf(stderr, "gpm gem: error: cannot read %s\n", a.design.c_str());
+        return 1;
+    }
+    DesignParseResult r = parseGemCad(text);
+    MeshData mesh;
+    if (r.ok()) r.errors = buildDesign(*r.design, a.diameter.value_or(0.0f), mesh);
+    if (!r.errors.empty()) {
+        for (const DesignError& e : r.errors)
+            std::fprintf(stderr, "%s\n", e.format(a.design).c_str());
+        return 2;
+    }
+    const GemCadDesign& d = *r.design;
+    DesignMetrics m = measureDesign(d, mesh);
+    std::printf("%s: %u facets, %zu triangles, %zu vertices\n", a.design.c_str(), mesh.facetCount,
+                mesh.triangleCount(), mesh.positions.size());
+    for (const std::string& h : d.header) std::printf("  %s\n", h.c_str());
+    std::printf("gear %d, symmetry %d%s", d.gear, d.symmetry, d.mirror ? " mirrored" : "");
+    if (d.ior) std::printf(", index %g", *d.ior);
+    std::printf("\nfacets by tier:");
+    for (auto& [tier, n] : m.facetsByTier) std::printf(" %s %d", tier.c_str(), n);
+    std::printf("\nwidth           %.6g, length/width %.4g\n", m.width, m.length / m.width);
+    std::printf("crown height    %.2f %% of the width\n", 100 * m.crownHeight);
+    return finishStone(mesh, m.pavilionDepth, m.totalDepth, m.volume, a.output);
+}
+
 int runGem(const GemArgs& a) {
+    if (!a.design.empty()) return runDesign(a);
     static const std::map<std::string, GemCut> cuts = {
         {"brilliant", GemCut::Brilliant}, {"emerald", GemCut::Emerald}, {"pear", GemCut::Pear}};
     GemDesc gem;
@@ -68,17 +117,7 @@ int runGem(const GemArgs& a) {
     for (auto& [kind, n] : m.facetsByKind) std::printf(" %s %d", kind.c_str(), n);
     std::printf("\ncrown height    %.2f %% of the width\n", 100 * m.crownHeight);
     std::printf("girdle          %.2f %%\n", 100.0 * p.girdle);
-    std::printf("pavilion depth  %.2f %%\n", 100 * m.pavilionDepth);
-    std::printf("total depth     %.2f %%\n", 100 * m.totalDepth);
-    std::printf("volume          %.6g (scene units^3)\n", m.volume);
-    if (!a.output.empty()) {
-        if (!writeMesh(mesh, a.output)) {
-            std::fprintf(stderr, "gpm gem: error: could not write %s\n", a.output.c_str());
-            return 1;
-        }
-        std::printf("wrote %s\n", a.output.c_str());
-    }
-    return 0;
+    return finishStone(mesh, m.pavilionDepth, m.totalDepth, m.volume, a.output);
 }
 
 } // namespace
@@ -91,7 +130,10 @@ void addGemCommand(CLI::App& app, int& exitCode) {
         ->check(CLI::IsMember({"brilliant", "emerald", "pear"}))
         ->capture_default_str();
     cmd->add_option("--ratio", args->ratio, "length / width (emerald 1.35-1.65, pear 1.45-1.75)");
-    cmd->add_option("--diameter", args->diameter, "girdle width in scene units (default 1)");
+    cmd->add_option("--design", args->design,
+                    "a GemCad design (.asc) instead of --cut: its facets, metrics and mesh");
+    cmd->add_option("--diameter", args->diameter,
+                    "girdle width in scene units (default 1; a design keeps its own units)");
     cmd->add_option("--table", args->table, "table width / width (0.45-0.70)");
     cmd->add_option("--crown-angle", args->crownAngle, "degrees (25-40)");
     cmd->add_option("--pavilion-angle", args->pavilionAngle, "degrees (37-45)");

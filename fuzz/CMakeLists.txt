@@ -1,4 +1,4 @@
-# libFuzzer targets for the scene parser, the mesh loaders and the HTTP API. A separate project so
+# libFuzzer targets for the scene parser, GemCad designs, the mesh loaders and the HTTP API. A separate project so
 # the main build stays gcc: cmake -S fuzz -B build-fuzz -G Ninja -DCMAKE_CXX_COMPILER=clang++
 # -DCMAKE_C_COMPILER=clang (scripts/fuzz.sh does this and runs every target).
 cmake_minimum_required(VERSION 3.25)
@@ -76,6 +76,7 @@ endfunction()
 
 gpm_fuzz_target(fuzz_scene fuzz_sceneformat fuzz_scene.cpp)
 gpm_fuzz_target(fuzz_catalog fuzz_sceneformat fuzz_catalog.cpp)
+gpm_fuzz_target(fuzz_design fuzz_sceneformat fuzz_design.cpp)
 # One binary per mesh format: the extension picks OpenMesh's reader (and our pre-checks).
 foreach(fmt obj ply off stl)
   gpm_fuzz_target(fuzz_mesh_${fmt} fuzz_sceneformat fuzz_mesh.cpp)

@@ -9,7 +9,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 SECONDS_PER_TARGET=${1:-40}
 shift || true
-ALL=(fuzz_scene fuzz_catalog fuzz_mesh_obj fuzz_mesh_ply fuzz_mesh_off fuzz_mesh_stl fuzz_http)
+ALL=(fuzz_scene fuzz_catalog fuzz_design fuzz_mesh_obj fuzz_mesh_ply fuzz_mesh_off fuzz_mesh_stl
+  fuzz_http)
 if [ $# -gt 0 ]; then TARGETS=("$@"); else TARGETS=("${ALL[@]}"); fi
 BUILD=${GPM_FUZZ_BUILD_DIR:-build-fuzz}
 

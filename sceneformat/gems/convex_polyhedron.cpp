@@ -201,4 +201,19 @@ MeshData toMesh(const std::vector<FacetPlane>& planes, const Polyhedron& p) {
     return mesh;
 }
 
+bool isClosedOutward(const MeshData& m) {
+    std::map<std::pair<uint32_t, uint32_t>, int> edges;
+    double volume6 = 0;
+    for (auto& t : m.triangles) {
+        for (int i = 0; i < 3; ++i) ++edges[{t[i], t[(i + 1) % 3]}];
+        volume6 += dot(Vec3d(m.positions[t[0]]),
+                       cross(Vec3d(m.positions[t[1]]), Vec3d(m.positions[t[2]])));
+    }
+    for (auto& [e, n] : edges) {
+        auto rev = edges.find({e.second, e.first});
+        if (n != 1 || rev == edges.end() || rev->second != 1) return false;
+    }
+    return volume6 > 0;
+}
+
 } // namespace gpm::gems

@@ -43,6 +43,10 @@ std::vector<std::string> checkDesign(const std::vector<FacetPlane>& planes, cons
 // into fat pieces; the step rows, table and halves next to them get the same points.
 void refineHorizontalEdges(Polyhedron& p, double maxLength, double scale);
 
+// Every directed edge once and its reverse once, and a positive volume: the last guard before a
+// stone's mesh leaves the generators.
+bool isClosedOutward(const MeshData& mesh);
+
 // Triangulates every face with the largest possible smallest angle (interval dynamic programme
 // over the polygon's corners); one facet id and kind per non-empty face.
 MeshData toMesh(const std::vector<FacetPlane>& planes, const Polyhedron& p);

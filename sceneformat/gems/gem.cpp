@@ -38,23 +38,6 @@ std::vector<gems::FacetPlane> cutPlanes(const GemDesc& gem, std::vector<std::str
     return {};
 }
 
-// The last guard before the engine sees the mesh: every directed edge once, its reverse once,
-// positive volume.
-bool isClosedOutward(const MeshData& m) {
-    std::map<std::pair<uint32_t, uint32_t>, int> edges;
-    double volume6 = 0;
-    for (auto& t : m.triangles) {
-        for (int i = 0; i < 3; ++i) ++edges[{t[i], t[(i + 1) % 3]}];
-        volume6 += dot(Vec3d(m.positions[t[0]]),
-                       cross(Vec3d(m.positions[t[1]]), Vec3d(m.positions[t[2]])));
-    }
-    for (auto& [e, n] : edges) {
-        auto rev = edges.find({e.second, e.first});
-        if (n != 1 || rev == edges.end() || rev->second != 1) return false;
-    }
-    return volume6 > 0;
-}
-
 // Range checks first; only an in-range stone is built and compared with its design.
 std::vector<std::string> build(const GemDesc& gem, MeshData* mesh) {
     std::vector<std::string> out;
@@ -103,7 +86,7 @@ std::vector<std::string> build(const GemDesc& gem, MeshData* mesh) {
         constexpr double kBandAspect = 20;
         gems::refineHorizontalEdges(poly, kBandAspect * p.girdle * gem.diameter, gem.diameter);
         MeshData built = gems::toMesh(planes, poly);
-        if (!isClosedOutward(built))
+        if (!gems::isClosedOutward(built))
             out.push_back("the stone does not close: its facets leave an open or doubled edge "
                           "(a near-degenerate combination of proportions)");
         else if (mesh)

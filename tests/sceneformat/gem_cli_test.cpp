@@ -82,5 +82,30 @@ TEST(GemCli, TolkowskyFigures) {
     EXPECT_NE(r.out.find("pavilion depth  43.08 %"), std::string::npos) << r.out;
 }
 
+// `gpm gem --design`: a GemCad design's facets by tier and mesh, and a bad design's located error.
+TEST(GemCli, DesignPrintsItsTiersAndWritesTheMesh) {
+    const std::string seeds = std::string(GPM_SOURCE_DIR) + "/fuzz/corpus/fuzz_design/";
+    auto dir = std::filesystem::temp_directory_path() / "gpm_gem_cli_design_test";
+    std::filesystem::create_directories(dir);
+    const auto ply = dir / "box.ply";
+    std::filesystem::remove(ply);
+    CliRun r = runGpm("--design " + seeds + "box.asc --diameter 0.5 -o " + ply.string());
+    EXPECT_EQ(r.status, 0) << r.out;
+    EXPECT_NE(r.out.find("6 facets"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("facets by tier: G 4 T 1 C 1"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("width           0.5,"), std::string::npos) << r.out;
+    EXPECT_TRUE(std::filesystem::exists(ply));
+    const auto bad = dir / "bad.asc";
+    {
+        std::FILE* f = std::fopen(bad.c_str(), "w");
+        std::fputs("GemCad 5.0\na 41 1 0 200\n", f);
+        std::fclose(f);
+    }
+    r = runGpm("--design " + bad.string());
+    EXPECT_EQ(r.status, 2) << r.out;
+    EXPECT_NE(r.out.find(bad.string() + ":2:10: gear index 200"), std::string::npos) << r.out;
+    std::filesystem::remove_all(dir);
+}
+
 } // namespace
 } // namespace gpm
