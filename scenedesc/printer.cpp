@@ -179,6 +179,11 @@ std::string printScene(const SceneDesc& s) {
             case ObjectType::Gem: {
                 const GemDesc& gd = ob.gem;
                 const GemProportions& p = gd.proportions;
+                if (!gd.design.empty()) {
+                    o << "    design: " << quote(gd.design) << "\n";
+                    if (gd.diameter > 0) o << "    diameter: " << fmtNum(gd.diameter) << "\n";
+                    break;
+                }
                 o << "    cut: " << toString(gd.cut) << "\n    diameter: " << fmtNum(gd.diameter)
                   << "\n";
                 if (gd.cut != GemCut::Brilliant) o << "    ratio: " << fmtNum(gd.ratio) << "\n";

@@ -171,6 +171,12 @@ struct GemDesc {
     float ratio = 1.0f;    // length / width (emerald, pear)
     GemProportions proportions;
     uint32_t girdleFacets = 0; // 0 = cut default (brilliant, pear: 16 flat segments; emerald: 8)
+    // A GemCad design (sceneformat/gems/gemcad.h) instead of a generated cut: its path as written
+    // and resolved. `diameter` then scales it to that girdle width, or is 0: the file's units.
+    std::string design, resolvedDesign;
+    // The design's `I` line: its refractive index and, if given, its dispersion (nG - nB), for a
+    // material with `ior: design`.
+    std::optional<double> designIor, designDispersion;
     bool operator==(const GemDesc&) const = default;
 };
 

@@ -406,6 +406,11 @@ bool parseIor(const YAML::Node& n, const std::string& path, Reader& rd, IorDesc&
             out.constant = v;
             return true;
         }
+        if (l == "design") { // the gem's GemCad file gives it: resolveDesignIors
+            out = IorDesc{};
+            out.preset = kDesignIor;
+            return true;
+        }
         auto p = iorPreset(s);
         if (!p) {
             rd.error(n, path, "unknown IOR preset \"" + s + "\"" + didYouMean(s, iorPresetNames()));
@@ -538,6 +543,7 @@ bool buildScene(const YAML::Node& root, Reader& rd, const std::string& baseDir,
             parseLight(v[i], "lights[" + std::to_string(i) + "]", rd, s);
     if (rebind(v, Reader::get(root, "objects")).IsDefined() && rd.checkSequence(v, "objects"))
         parseObjects(v, rd, baseDir, options, s);
+    resolveDesignIors(root, rd, s);
     if (s.lights.empty() && rd.errorCount() == before)
         rd.warning(root, "lights", "no lights: the image will be black");
     return rd.errorCount() == before;

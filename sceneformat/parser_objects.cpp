@@ -1,6 +1,8 @@
 // objects: [...] to ObjectDescs: gems (sceneformat/gems), mesh files, quads, spheres and boxes,
 // with transforms applied so every MeshData is in world space.
+#include "core/files.h"
 #include "sceneformat/gems/gem.h"
+#include "sceneformat/gems/gemcad.h"
 #include "sceneformat/mesh_load.h"
 #include "sceneformat/paths.h"
 #include "sceneformat/primitives.h"
@@ -25,7 +27,7 @@ std::vector<std::string> keysFor(ObjectType t) {
     std::vector<std::string> k = kCommonKeys;
     switch (t) {
     case ObjectType::Gem:
-        k.insert(k.end(), {"cut", "diameter", "ratio", "proportions", "girdle_facets"});
+        k.insert(k.end(), {"cut", "diameter", "ratio", "proportions", "girdle_facets", "design"});
         break;
     case ObjectType::Mesh:
         k.push_back("file");
@@ -207,6 +209,19 @@ void reportGemProblem(const YAML::Node& obj, const std::string& path, const std:
 void parseGem(const YAML::Node& n, const std::string& path, Reader& rd, ObjectDesc& o) {
     GemDesc& g = o.gem;
     YAML::Node v;
+    if (rebind(v, Reader::get(n, "design")).IsDefined()) {
+        // A design file gives the facets; only its size may be set here.
+        rd.readString(v, path + ".design", g.design);
+        for (const char* key : {"cut", "ratio", "proportions", "girdle_facets"})
+            if (YAML::Node k = Reader::get(n, key); k.IsDefined())
+                rd.error(k, path + "." + key,
+                         std::string("\"") + key +
+                             "\" does not apply to a design (its .asc file gives the facets)");
+        g.diameter = 0;
+        if (rebind(v, Reader::get(n, "diameter")).IsDefined())
+            rd.readFloat(v, path + ".diameter", g.diameter, {0, 1e6, true, false});
+        return;
+    }
     if (rebind(v, Reader::get(n, "cut")).IsDefined()) {
         int c = rd.readEnum(v, path + ".cut", kCuts);
         if (c >= 0) g.cut = GemCut(c);
@@ -236,6 +251,37 @@ void parseGem(const YAML::Node& n, const std::string& path, Reader& rd, ObjectDe
             if (f.IsDefined()) rd.readFloat(f, path + ".proportions." + key, *dst);
         }
     }
+}
+
+// A gem object's GemCad design: the path rules, then the design's own errors at their place in
+// the .asc file (file:line:column), or the stone.
+bool loadDesign(const YAML::Node& at, const std::string& path, const std::string& baseDir,
+                const ParseOptions& options, Reader& rd, GemDesc& g, MeshData& mesh) {
+    std::string why;
+    auto resolved = resolveScenePath(g.design, baseDir, options.allowedPaths, why);
+    if (!resolved) {
+        rd.error(at, path, why);
+        return false;
+    }
+    g.resolvedDesign = *resolved;
+    std::string text;
+    if (!readFile(g.resolvedDesign, text)) {
+        rd.error(at, path, "design file not found: " + g.design);
+        return false;
+    }
+    // Read and cut even when only checking: a design's errors are the scene's.
+    DesignParseResult r = parseGemCad(text);
+    if (r.ok()) {
+        g.designIor = r.design->ior, g.designDispersion = r.design->dispersion;
+        r.errors = buildDesign(*r.design, g.diameter, mesh);
+    }
+    for (const DesignError& e : r.errors) {
+        if (e.line > 0)
+            rd.errorIn(g.design, e.line, e.column, path, e.message);
+        else
+            rd.error(at, path, g.design + ": " + e.message);
+    }
+    return r.errors.empty() && options.buildMeshes;
 }
 
 } // namespace
@@ -327,6 +373,11 @@ void parseObjects(const YAML::Node& list, Reader& rd, const std::string& baseDir
             size_t beforeGem = rd.errorCount();
             parseGem(n, path, rd, o);
             if (rd.errorCount() != beforeGem) break; // checkGem needs every value read
+            if (!o.gem.design.empty()) {
+                haveMesh = loadDesign(Reader::get(n, "design"), path + ".design", baseDir, options,
+                                      rd, o.gem, mesh);
+                break;
+            }
             std::vector<std::string> problems = checkGem(o.gem);
             for (auto& p : problems) reportGemProblem(n, path, p, rd);
             if (!problems.empty() || !options.buildMeshes) break;
@@ -438,6 +489,39 @@ void parseObjects(const YAML::Node& list, Reader& rd, const std::string& baseDir
             o.mesh = std::make_shared<const MeshData>(std::move(mesh));
         }
         s.objects.push_back(std::move(o));
+    }
+}
+
+// `ior: design`: the index (and dispersion) of the GemCad design cut from this material. With a
+// dispersion D = n(430.8 nm) - n(686.7 nm) (the B-G interval gem tables give) it becomes the
+// Cauchy law n = A + B/λ² through n(589.3 nm) = I with that spread.
+void resolveDesignIors(const YAML::Node& root, Reader& rd, SceneDesc& s) {
+    for (size_t mi = 0; mi < s.materials.size(); ++mi) {
+        MaterialDesc& m = s.materials[mi];
+        if (m.ior.preset != kDesignIor) continue;
+        const GemDesc* from = nullptr;
+        for (const ObjectDesc& o : s.objects)
+            if (o.type == ObjectType::Gem && o.materialIndex == mi && !o.gem.design.empty() &&
+                o.gem.designIor && (!from || from->designIor == o.gem.designIor))
+                from = &o.gem;
+        const YAML::Node at =
+            Reader::get(Reader::get(Reader::get(root, "materials"), m.name), "ior");
+        const std::string path = "materials." + m.name + ".ior";
+        if (!from) {
+            rd.error(at, path,
+                     "ior: design, but no gem with a GemCad design that gives an index (its \"I\" "
+                     "line) is made of this material");
+            continue;
+        }
+        if (from->designDispersion && *from->designDispersion > 0) {
+            const double b =
+                *from->designDispersion / (1 / (0.4308 * 0.4308) - 1 / (0.6867 * 0.6867));
+            m.ior.kind = IorDesc::Kind::Cauchy;
+            m.ior.cauchy = {*from->designIor - b / (0.5893 * 0.5893), b};
+        } else {
+            m.ior.kind = IorDesc::Kind::Constant;
+            m.ior.constant = *from->designIor;
+        }
     }
 }
 

@@ -17,8 +17,12 @@ bool buildScene(const YAML::Node& root, Reader& rd, const std::string& baseDir,
 // objects: [...] (parser_objects.cpp); materials must already be parsed.
 void parseObjects(const YAML::Node& list, Reader& rd, const std::string& baseDir,
                   const ParseOptions& options, SceneDesc& scene);
-// An `ior:` value (number, preset name, {cauchy: [...]}, {sellmeier: {b, c}}).
+// An `ior:` value (number, preset name, {cauchy: [...]}, {sellmeier: {b, c}}, or `design`).
 bool parseIor(const YAML::Node& n, const std::string& path, Reader& rd, IorDesc& out);
+// `ior: design` is kept as this preset until resolveDesignIors fills it in from the GemCad
+// design of the gem made of that material (parser_objects.cpp; after parseObjects).
+inline constexpr const char* kDesignIor = "design";
+void resolveDesignIors(const YAML::Node& root, Reader& rd, SceneDesc& scene);
 
 // Sorts errors into file order (stable for equal locations).
 void sortErrors(std::vector<SceneError>& errors);

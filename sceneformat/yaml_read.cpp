@@ -101,6 +101,12 @@ void Reader::errorAt(int line, int column, const std::string& path, const std::s
     m_errors.push_back(std::move(e));
 }
 
+void Reader::errorIn(const std::string& file, int line, int column, const std::string& path,
+                     const std::string& msg) {
+    errorAt(line, column, path, msg);
+    m_errors.back().file = file;
+}
+
 void Reader::noteNulls(const YAML::Node& map) {
     if (!map.IsMap()) return;
     for (auto it = map.begin(); it != map.end(); ++it)

@@ -47,6 +47,9 @@ public:
     void warning(const YAML::Node& at, const std::string& path, const std::string& msg);
     void errorAt(int line, int column, const std::string& path, const std::string& msg,
                  bool warn = false);
+    // An error located in another file the scene reads (a GemCad design).
+    void errorIn(const std::string& file, int line, int column, const std::string& path,
+                 const std::string& msg);
     size_t errorCount() const;
 
     // Checks that `node` is a map whose keys are all in `allowed` (unknown keys, duplicates and

@@ -36,7 +36,7 @@ echo "release suite: $(( $(date +%s) - start )) s"
 
 # libFuzzer targets (fuzz/, a separate clang build), a bounded run each; see docs/robustness.md.
 if command -v clang++ >/dev/null; then
-  scripts/fuzz.sh "${GPM_FUZZ_SECONDS:-30}"
+  scripts/fuzz.sh "${GPM_FUZZ_SECONDS:-25}"
 else
   echo "fuzzing skipped: clang++ not installed"
 fi

@@ -1,5 +1,6 @@
 // GemCad designs (sceneformat/gems/gemcad.h): the reader's syntax and errors, and the stones
 // designs describe, against hand-checked solids and the built-in brilliant.
+#include "scenedesc/printer.h"
 #include "sceneformat/gems/cuts.h"
 #include "sceneformat/gems/gemcad.h"
 #include "tests/sceneformat/gem_checks_test.h"
@@ -163,6 +164,71 @@ TEST(GemCad, BadDesignsSayWhatAndWhere) {
     ASSERT_FALSE(r.errors.empty());
     EXPECT_EQ(r.errors[0].format("d.asc").rfind("d.asc:3:14: gear index 97", 0), 0u)
         << r.errors[0].format("d.asc");
+}
+
+// A design as a scene object: the path rules, its size, its facets by tier, and its own errors
+// at their place in the .asc file.
+TEST(GemCadScene, DesignObjectIsCutAndItsErrorsPointIntoTheDesign) {
+    const std::string object = "objects:\n  - {type: gem, material: glass, design: ";
+    SceneDesc s = test::parseOk(test::kHeader + object + "designs/box.asc, diameter: 0.5}\n");
+    ASSERT_EQ(s.objects.size(), 1u);
+    ASSERT_TRUE(s.objects[0].mesh);
+    const MeshData& m = *s.objects[0].mesh;
+    EXPECT_EQ(m.facetCount, 6u);
+    EXPECT_EQ(m.facetKinds, (std::vector<std::string>{"G", "G", "G", "G", "T", "C"}));
+    float lo = INFINITY, hi = -INFINITY;
+    for (const Vec3f& p : m.positions) lo = std::min(lo, p.x), hi = std::max(hi, p.x);
+    EXPECT_NEAR(hi - lo, 0.5f, 1e-6f);
+    // Printed back (and so hashed) with its path and size, and parsed again the same.
+    const std::string printed = printScene(s);
+    EXPECT_NE(printed.find("design: designs/box.asc"), std::string::npos) << printed;
+    EXPECT_EQ(test::parseOk(printed).objects[0].gem.design, "designs/box.asc");
+
+    std::vector<SceneError> errs =
+        test::parseErrors(test::kHeader + object + "designs/bad_index.asc}\n");
+    ASSERT_EQ(errs.size(), 1u);
+    EXPECT_EQ(errs[0].file, "designs/bad_index.asc");
+    EXPECT_EQ(std::make_pair(errs[0].line, errs[0].column), std::make_pair(3, 14));
+    EXPECT_NE(errs[0].message.find("gear index 200"), std::string::npos);
+    errs = test::parseErrors(test::kHeader + object + "designs/box.asc, cut: pear}\n");
+    ASSERT_EQ(errs.size(), 1u);
+    EXPECT_EQ(errs[0].path, "objects[0].cut");
+    errs = test::parseErrors(test::kHeader + object + "../outside.asc}\n");
+    ASSERT_EQ(errs.size(), 1u);
+    EXPECT_EQ(errs[0].path, "objects[0].design");
+    errs = test::parseErrors(test::kHeader + object + "designs/missing.asc}\n");
+    ASSERT_EQ(errs.size(), 1u);
+    EXPECT_NE(errs[0].message.find("design file not found"), std::string::npos);
+}
+
+// `ior: design`: the file's index, or with a dispersion the Cauchy law through n(589.3 nm) with
+// that B-G spread; a material no design gives an index to is refused at its `ior`.
+TEST(GemCadScene, IorDesignTakesTheFilesIndexAndDispersion) {
+    auto scene = [](const std::string& design) {
+        return "version: 1\nrender: {integrator: pt}\nmaterials:\n  stone: {type: dielectric, "
+               "ior: design}\nlights:\n  - {type: point, position: [0, 2, 0], power: 10}\n"
+               "objects:\n  - {type: gem, material: stone, design: " +
+               design + "}\n";
+    };
+    SceneDesc s = test::parseOk(scene("designs/box.asc"));
+    ASSERT_EQ(s.materials.size(), 1u);
+    EXPECT_EQ(s.materials[0].ior.kind, IorDesc::Kind::Constant);
+    EXPECT_DOUBLE_EQ(s.materials[0].ior.constant, 1.54);
+    s = test::parseOk(scene("designs/box_dispersive.asc"));
+    const IorDesc& ior = s.materials[0].ior;
+    ASSERT_TRUE(ior.dispersive());
+    EXPECT_NEAR(ior.eval(589.3), 2.417, 1e-9);
+    EXPECT_NEAR(ior.eval(430.8) - ior.eval(686.7), 0.044, 1e-9);
+    // Printed as written, so the scene round-trips.
+    EXPECT_NE(printScene(s).find("ior: design"), std::string::npos);
+    EXPECT_EQ(test::parseOk(printScene(s)).materials[0].ior, ior);
+    // No design to take it from: a gem cut by the generator, or none at all.
+    std::string noDesign = scene("designs/box.asc");
+    noDesign.replace(noDesign.find("design: designs/box.asc"), 23, "cut: brilliant");
+    std::vector<SceneError> errs = test::parseErrors(noDesign);
+    ASSERT_EQ(errs.size(), 1u);
+    EXPECT_EQ(errs[0].path, "materials.stone.ior");
+    EXPECT_EQ(errs[0].line, 4);
 }
 
 } // namespace
