@@ -2,6 +2,7 @@
 #include "engine/memory_estimate.h"
 
 #include "core/math.h"
+#include "engine/lights/studio.h"
 #include "engine/photon_map/photon.h"
 
 namespace gpm {
@@ -38,6 +39,16 @@ uint64_t estimateMemoryBytes(const SceneDesc& s) {
     for (auto& o : s.objects)
         if (o.mesh) triangles += o.mesh->triangleCount();
     bytes += triangles * kBytesPerTriangle;
+    // The first environment's map: its texels and distribution (the studios' fixed size, an
+    // image's size as the parser read it), twice while it is built.
+    for (const LightDesc& l : s.lights)
+        if (l.type == LightType::Environment) {
+            if (l.studio != StudioPreset::None)
+                bytes += 2 * EnvironmentMap::bytesFor(kStudioWidth, kStudioHeight);
+            else if (!l.file.empty())
+                bytes += 2 * EnvironmentMap::bytesFor(l.mapWidth, l.mapHeight);
+            break;
+        }
     if (s.render.integrator != IntegratorKind::Pt) {
         const uint64_t photons = s.render.photons.caustic + s.render.photons.global;
         bytes += photons * sizeof(Photon) * 2; // traced, then reordered into the kd-tree

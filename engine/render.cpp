@@ -57,6 +57,28 @@ SpectralContext decideSpectral(const SceneDesc& desc, RenderStats& stats) {
     return sc;
 }
 
+// What lights the scene from afar: its kind, and for a map its size, memory and the texels that
+// had to be repaired (negative or not finite), so a broken HDR is visible in the stats.
+void describeEnvironment(const SceneDesc& desc, const Scene& scene, RenderStats& stats) {
+    const Light* env = scene.environment();
+    if (!env) return;
+    const LightDesc& ld = desc.lights[size_t(scene.environmentIndex())];
+    const EnvironmentMap* map = env->environmentMap();
+    std::string kind = ld.studio != StudioPreset::None
+                           ? std::string("studio ") + toString(ld.studio)
+                       : map ? "map " + ld.file
+                             : std::string("constant");
+    stats.set("scene", "environment", kind, "");
+    if (!map) return;
+    stats.set("scene", "environment_map_size",
+              std::to_string(map->width()) + "x" + std::to_string(map->height()), "");
+    stats.set("memory", "environment_map_bytes", int64_t(map->bytes()), "B");
+    stats.set("scene", "environment_map_repaired_texels", int64_t(map->repairedTexels()), "");
+    if (map->repairedTexels() > 0)
+        stats.warn("environment map " + ld.file + ": " + std::to_string(map->repairedTexels()) +
+                   " negative or non-finite texels emit nothing");
+}
+
 void validate(const SceneDesc& d) {
     if (d.render.width == 0 || d.render.height == 0)
         throw std::runtime_error("render: width and height must be positive");
@@ -203,6 +225,7 @@ RenderResult render(const SceneDesc& desc, const RenderControl& control) {
         pre.set("scene", "triangles", int64_t(scene.triangleCount()), "");
         pre.set("scene", "facets", int64_t(scene.facetCount()), "");
         pre.set("scene", "lights", int64_t(scene.lights().size()), "");
+        describeEnvironment(desc, scene, pre);
         if (control.onLog)
             control.onLog(LogLevel::Info, "scene built: " + std::to_string(scene.triangleCount()) +
                                               " triangles, " +

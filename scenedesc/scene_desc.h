@@ -119,6 +119,11 @@ struct MaterialDesc {
 enum class LightType { Area, Point, Spot, Environment };
 const char* toString(LightType t);
 
+// Procedural studio environments (`type: studio`, docs/lights.md): an environment light whose
+// radiance the engine generates around the camera's view of the scene.
+enum class StudioPreset { None, Lightbox, Dome, Spots };
+const char* toString(StudioPreset p);
+
 struct LightDesc {
     LightType type = LightType::Point;
     Vec3f color{1, 1, 1};             // per-channel scale (or radiance for environment)
@@ -130,6 +135,15 @@ struct LightDesc {
     Vec3f position{0, 0, 0};          // point, spot
     Vec3f direction{0, -1, 0};        // spot
     float angle = 30.0f;              // spot half-angle, degrees
+    // Environment only: radiance multiplier, and either a latitude-longitude image (path as
+    // written and resolved, its size as read by the parser, the map's rotation into the world)
+    // or a studio preset. Neither: the constant environment `color · scale`.
+    float scale = 1.0f;
+    std::string file, resolvedFile;
+    int mapWidth = 0, mapHeight = 0;
+    Vec3f rotateAxis{0, 1, 0};
+    float rotateDegrees = 0;
+    StudioPreset studio = StudioPreset::None;
     bool operator==(const LightDesc&) const = default;
 };
 

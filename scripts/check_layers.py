@@ -37,7 +37,7 @@ ENGINE_ALLOWED = {
                     "grouping", "control", "output", "progressive"},
     "progressive": {"control"},  # engine/progressive/: passes, their mean and error, when to stop
     "control": set(),  # engine/render_control.h
-    "memory": {"photon_map"},  # engine/memory_estimate.*
+    "memory": {"photon_map", "lights"},  # engine/memory_estimate.*: record and map sizes
     "render": None,  # engine/render.* may include all of the engine
 }
 MAX_LINES = 600

@@ -8,9 +8,10 @@
 namespace gpm {
 
 Light::Light(const LightDesc& d, const SpectralContext& ctx, const Vec3f& sceneCenter,
-             float sceneRadius)
+             float sceneRadius, std::shared_ptr<const EnvironmentMap> map)
     : m_type(d.type), m_ctx(ctx), m_colorRgb(d.color), m_sceneCenter(sceneCenter),
-      m_sceneRadius(std::max(sceneRadius, 1e-6f)) {
+      m_sceneRadius(std::max(sceneRadius, 1e-6f)), m_map(std::move(map)) {
+    if (m_type != LightType::Environment) m_map.reset();
     if (d.temperature) {
         m_blackbody = true;
         m_kelvin = *d.temperature;
@@ -52,10 +53,15 @@ Light::Light(const LightDesc& d, const SpectralContext& ctx, const Vec3f& sceneC
         m_frame = Frame(m_direction);
         break;
     }
-    case LightType::Environment:
-        m_scale = 1.0f; // color is the radiance
-        m_fluxRgb = m_colorRgb * (4.0f * kPi * kPi * m_sceneRadius * m_sceneRadius);
+    case LightType::Environment: {
+        // color · scale is the radiance (times the map's); the flux is what crosses the photon
+        // disk of the scene's bounding radius: ∫L dω · πR².
+        m_scale = std::max(0.0f, d.scale);
+        const float disk = kPi * m_sceneRadius * m_sceneRadius;
+        Vec3f integral = m_map ? m_map->integral() : Vec3f(4 * kPi, 4 * kPi, 4 * kPi);
+        m_fluxRgb = m_colorRgb * integral * (m_scale * disk);
         break;
+    }
     }
     m_power = std::max(0.0f, luminance(m_fluxRgb));
 }
@@ -69,6 +75,10 @@ SampledSpectrum Light::emission(const SampledWavelengths& wl) const {
         s = m_ctx.fromRgb(m_colorRgb, wl);
     }
     return s * m_scale;
+}
+
+SampledSpectrum Light::mapEmission(const Vec3f& rgb, const SampledWavelengths& wl) const {
+    return m_ctx.fromRgb(rgb * m_colorRgb, wl) * m_scale;
 }
 
 LightLiSample Light::sampleLi(const Vec3f& p, const Vec3f& n, const Vec2f& u,
@@ -106,6 +116,28 @@ LightLiSample Light::sampleLi(const Vec3f& p, const Vec3f& n, const Vec2f& u,
         return ls;
     }
     case LightType::Environment: {
+        if (m_map) {
+            // Half the samples from the map (bright spots), half from the cosine hemisphere
+            // around n (broad, even light such as a light box, where map samples below the
+            // surface would be wasted); the pdf is the mixture's, so either way is unbiased.
+            const bool hemisphere = lengthSquared(n) > 0;
+            if (hemisphere && u.x < 0.5f) {
+                Vec3f l = sampleCosineHemisphere(Vec2f(2.0f * u.x, u.y));
+                if (l.z <= 0) return ls;
+                ls.wi = Frame(n).toWorld(l);
+            } else {
+                float pdf = 0;
+                Vec3f rgb;
+                Vec2f um = hemisphere ? Vec2f(2.0f * u.x - 1.0f, u.y) : u;
+                ls.wi = m_map->sample(Vec2f(std::min(um.x, 0.99999994f), um.y), pdf, rgb);
+                if (!(pdf > 0)) return ls;
+            }
+            ls.pdf = pdfLi(p, n, ls.wi, kInfinity);
+            if (!(ls.pdf > 0)) return ls;
+            ls.dist = kInfinity;
+            ls.Li = mapEmission(m_map->radiance(ls.wi), wl);
+            return ls;
+        }
         if (lengthSquared(n) > 0) {
             Vec3f l = sampleCosineHemisphere(u);
             if (l.z <= 0) return ls;
@@ -131,6 +163,10 @@ float Light::pdfLi(const Vec3f& p, const Vec3f& n, const Vec3f& wi, float dist) 
         return dist * dist / (m_area * cosL);
     }
     case LightType::Environment:
+        if (m_map)
+            return lengthSquared(n) > 0
+                       ? 0.5f * (m_map->pdf(wi) + std::max(0.0f, dot(wi, n)) * kInvPi)
+                       : m_map->pdf(wi);
         if (lengthSquared(n) > 0) return std::max(0.0f, dot(wi, n)) * kInvPi;
         return 1.0f / (4.0f * kPi);
     default:
@@ -167,17 +203,21 @@ LightEmissionSample Light::sampleEmission(const Vec2f& uPos, const Vec2f& uDir,
         es.n = es.ray.d;
         return es;
     case LightType::Environment: {
-        // Direction uniform on the sphere; origin on a disk of the scene's bounding radius,
-        // perpendicular to it, just outside the bounding sphere.
-        Vec3f d = sampleUniformSphere(uDir);
+        // Direction uniform on the sphere (a map: from its distribution, arriving from the
+        // sampled direction); origin on a disk of the scene's bounding radius, perpendicular
+        // to it, just outside the bounding sphere.
+        float pdfDir = 1.0f / (4.0f * kPi);
+        Vec3f rgb;
+        Vec3f d = m_map ? -m_map->sample(uDir, pdfDir, rgb) : sampleUniformSphere(uDir);
+        if (!(pdfDir > 0)) return es;
         Frame f(d);
         Vec2f disk = sampleConcentricDisk(uPos);
         float r = m_sceneRadius;
         es.ray.o = m_sceneCenter - d * (r * 1.01f) + (f.s * disk.x + f.t * disk.y) * r;
         es.ray.d = d;
         float area = kPi * r * r;
-        es.pdf = (1.0f / area) * (1.0f / (4.0f * kPi));
-        es.power = emission(wl) * (area * 4.0f * kPi);
+        es.pdf = (1.0f / area) * pdfDir;
+        es.power = (m_map ? mapEmission(rgb, wl) : emission(wl)) * (area / pdfDir);
         es.n = d;
         return es;
     }
@@ -186,7 +226,8 @@ LightEmissionSample Light::sampleEmission(const Vec2f& uPos, const Vec2f& uDir,
 }
 
 SampledSpectrum Light::Le(const Vec3f& rayDir, const SampledWavelengths& wl) const {
-    if (m_type == LightType::Environment) return emission(wl);
+    if (m_type == LightType::Environment)
+        return m_map ? mapEmission(m_map->radiance(rayDir), wl) : emission(wl);
     if (m_type == LightType::Area && dot(rayDir, m_normal) < 0) return emission(wl);
     return {};
 }

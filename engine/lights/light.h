@@ -1,13 +1,16 @@
-// Light models: one-sided rectangular area lights, point, spot (sharp cone) and a constant
-// environment. Sampling for next-event estimation (sampleLi) and for photon emission
-// (sampleEmission); one non-virtual class switching on the type.
+// Light models: one-sided rectangular area lights, point, spot (sharp cone) and an environment
+// (constant, or an importance-sampled latitude-longitude map: an image or a studio preset).
+// Sampling for next-event estimation (sampleLi) and for photon emission (sampleEmission); one
+// non-virtual class switching on the type.
 #pragma once
 
 #include "core/math.h"
 #include "core/ray.h"
+#include "engine/lights/environment_map.h"
 #include "engine/spectral/spectrum.h"
 #include "scenedesc/scene_desc.h"
 
+#include <memory>
 #include <vector>
 
 namespace gpm {
@@ -33,9 +36,10 @@ struct LightEmissionSample {
 class Light {
 public:
     Light() = default;
-    // sceneCenter/sceneRadius: bounding sphere of the scene (environment photon disk).
+    // sceneCenter/sceneRadius: bounding sphere of the scene (environment photon disk). `map`:
+    // an environment's radiance map (nullptr: the constant `color · scale`).
     Light(const LightDesc& desc, const SpectralContext& ctx, const Vec3f& sceneCenter,
-          float sceneRadius);
+          float sceneRadius, std::shared_ptr<const EnvironmentMap> map = nullptr);
 
     LightType type() const { return m_type; }
     bool isDelta() const { return m_type == LightType::Point || m_type == LightType::Spot; }
@@ -43,7 +47,8 @@ public:
     bool isEnvironment() const { return m_type == LightType::Environment; }
 
     // Next-event estimation from point p. `n` (may be zero) is the shading normal on the side
-    // of interest; the environment then samples the cosine hemisphere around it.
+    // of interest; the constant environment then samples the cosine hemisphere around it, a
+    // map environment its own luminance distribution.
     LightLiSample sampleLi(const Vec3f& p, const Vec3f& n, const Vec2f& u,
                            const SampledWavelengths& wl) const;
     // Solid-angle pdf sampleLi would have for reaching this light from p along wi (area: the
@@ -70,9 +75,11 @@ public:
     const Vec3f& normal() const { return m_normal; }
     float area() const { return m_area; }
     const Vec3f& position() const { return m_position; }
+    const EnvironmentMap* environmentMap() const { return m_map.get(); }
 
 private:
     SampledSpectrum emission(const SampledWavelengths& wl) const; // spectral shape × scale
+    SampledSpectrum mapEmission(const Vec3f& rgb, const SampledWavelengths& wl) const;
 
     LightType m_type = LightType::Point;
     SpectralContext m_ctx;
@@ -89,6 +96,7 @@ private:
     float m_area = 0;
     Vec3f m_sceneCenter;
     float m_sceneRadius = 1;
+    std::shared_ptr<const EnvironmentMap> m_map;
 };
 
 // Chooses a light proportionally to power() (a light with zero power is never chosen).

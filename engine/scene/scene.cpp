@@ -1,6 +1,8 @@
 // Embree 3 scene construction and ray queries; per-thread ray counters.
 #include "engine/scene/scene.h"
 
+#include "engine/lights/studio.h"
+
 #include "core/stats.h"
 
 #include <embree3/rtcore.h>
@@ -197,7 +199,15 @@ Scene::Scene(const SceneDesc& desc, const SpectralContext& spectral)
     float radius = boundingRadius();
     for (size_t i = 0; i < desc.lights.size(); ++i) {
         const LightDesc& ld = desc.lights[i];
-        m_lights.emplace_back(ld, spectral, center, radius);
+        std::shared_ptr<const EnvironmentMap> map;
+        if (ld.type == LightType::Environment && m_environment < 0) {
+            map = environmentMapFor(ld, desc.camera.from - desc.camera.to);
+            if (map && map->repairedTexels() > 0)
+                spdlog::warn("environment map {}: {} texels were negative, NaN or infinite and "
+                             "now emit nothing",
+                             ld.file, map->repairedTexels());
+        }
+        m_lights.emplace_back(ld, spectral, center, radius, std::move(map));
         if (ld.type == LightType::Environment) {
             if (m_environment < 0)
                 m_environment = int(i);
