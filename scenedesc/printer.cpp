@@ -145,7 +145,8 @@ std::string printScene(const SceneDesc& s) {
     if (!s.lights.empty()) {
         o << "lights:\n";
         for (const LightDesc& l : s.lights) {
-            o << "  - {type: " << toString(l.type);
+            const bool studio = l.studio != StudioPreset::None;
+            o << "  - {type: " << (studio ? "studio" : toString(l.type));
             if (l.temperature)
                 o << ", temperature: " << fmtNum(*l.temperature);
             else
@@ -164,6 +165,13 @@ std::string printScene(const SceneDesc& s) {
                   << ", angle: " << fmtNum(l.angle);
                 break;
             case LightType::Environment:
+                // Only what is set, so scenes without maps keep their printed form and hash.
+                if (studio) o << ", preset: " << toString(l.studio);
+                if (l.scale != 1.0f) o << ", scale: " << fmtNum(l.scale);
+                if (!l.file.empty()) o << ", file: " << quote(l.file);
+                if (l.rotateDegrees != 0)
+                    o << ", rotate: {axis: " << vec(l.rotateAxis)
+                      << ", degrees: " << fmtNum(l.rotateDegrees) << "}";
                 break;
             }
             o << "}\n";

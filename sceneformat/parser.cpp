@@ -1,5 +1,6 @@
-// Scene files to SceneDesc: top level, render, camera, materials and lights (objects are in
-// parser_objects.cpp), with every key checked and every error located.
+// Scene files to SceneDesc: top level, render, camera and materials (lights are in
+// parser_lights.cpp, objects in parser_objects.cpp), with every key checked and every error
+// located.
 #include "core/files.h"
 #include "sceneformat/ior_presets.h"
 #include "sceneformat/scene_parse.h"
@@ -30,6 +31,24 @@ void sortErrors(std::vector<SceneError>& errors) {
         if (a.file != b.file) return false;
         return std::make_pair(a.line, a.column) < std::make_pair(b.line, b.column);
     });
+}
+
+// Reports keys valid for another `type` as "does not apply", others as unknown.
+void checkTypedKeys(const YAML::Node& n, const std::string& path, Reader& rd,
+                    const std::vector<std::string>& allowed, const std::vector<std::string>& all,
+                    const std::string& what) {
+    std::vector<SceneError> tmp;
+    Reader probe(rd.file(), tmp);
+    if (!probe.checkMap(n, path, all)) return;
+    rd.noteNulls(n);
+    for (auto& e : tmp) rd.errorAt(e.line, e.column, e.path, e.message);
+    for (auto it = n.begin(); it != n.end(); ++it) {
+        if (!it->first.IsScalar()) continue;
+        const std::string& k = it->first.Scalar();
+        if (std::find(all.begin(), all.end(), k) != all.end() &&
+            std::find(allowed.begin(), allowed.end(), k) == allowed.end())
+            rd.error(it->first, path + "." + k, "\"" + k + "\" does not apply to " + what);
+    }
 }
 
 namespace {
@@ -220,24 +239,6 @@ bool validName(const std::string& s) {
     return true;
 }
 
-// Reports keys valid for another `type` as "does not apply", others as unknown.
-void checkTypedKeys(const YAML::Node& n, const std::string& path, Reader& rd,
-                    const std::vector<std::string>& allowed, const std::vector<std::string>& all,
-                    const std::string& what) {
-    std::vector<SceneError> tmp;
-    Reader probe(rd.file(), tmp);
-    if (!probe.checkMap(n, path, all)) return;
-    rd.noteNulls(n);
-    for (auto& e : tmp) rd.errorAt(e.line, e.column, e.path, e.message);
-    for (auto it = n.begin(); it != n.end(); ++it) {
-        if (!it->first.IsScalar()) continue;
-        const std::string& k = it->first.Scalar();
-        if (std::find(all.begin(), all.end(), k) != all.end() &&
-            std::find(allowed.begin(), allowed.end(), k) == allowed.end())
-            rd.error(it->first, path + "." + k, "\"" + k + "\" does not apply to " + what);
-    }
-}
-
 void parseMaterials(const YAML::Node& n, Reader& rd, SceneDesc& s) {
     if (!n.IsMap()) {
         rd.error(n, "materials", "expected a map of name: {type: ...}, got " + describeNode(n));
@@ -302,91 +303,6 @@ void parseMaterials(const YAML::Node& n, Reader& rd, SceneDesc& s) {
         }
         s.materials.push_back(m);
     }
-}
-
-const std::vector<std::string> kLightTypes = {"area", "point", "spot", "environment"};
-const std::vector<std::string> kLightKeys = {"type",        "center",    "size",  "normal",
-                                             "position",    "direction", "angle", "color",
-                                             "temperature", "power"};
-
-void parseLight(const YAML::Node& n, const std::string& path, Reader& rd, SceneDesc& s) {
-    LightDesc l;
-    if (!n.IsMap()) {
-        rd.error(n, path, "expected a map {type: ..., ...}, got " + describeNode(n));
-        return;
-    }
-    YAML::Node tn = Reader::get(n, "type");
-    int t = -1;
-    if (!tn.IsDefined())
-        rd.error(n, path + ".type",
-                 "missing required key \"type\" (" + joinList(kLightTypes) + ")");
-    else
-        t = rd.readEnum(tn, path + ".type", kLightTypes);
-    if (t < 0) {
-        rd.checkMap(n, path, kLightKeys);
-        return;
-    }
-    l.type = LightType(t);
-    std::vector<std::string> allowed = {"type", "color", "temperature"};
-    switch (l.type) {
-    case LightType::Area:
-        allowed.insert(allowed.end(), {"center", "size", "normal", "power"});
-        break;
-    case LightType::Point:
-        allowed.insert(allowed.end(), {"position", "power"});
-        break;
-    case LightType::Spot:
-        allowed.insert(allowed.end(), {"position", "direction", "angle", "power"});
-        break;
-    case LightType::Environment:
-        break;
-    }
-    checkTypedKeys(n, path, rd, allowed, kLightKeys, kLightTypes[t] + " lights");
-    YAML::Node v;
-    YAML::Node color = Reader::get(n, "color"), temp = Reader::get(n, "temperature");
-    if (color.IsDefined() && temp.IsDefined())
-        rd.error(temp, path + ".temperature", "give either \"color\" or \"temperature\", not both");
-    if (color.IsDefined()) rd.readColor(color, path + ".color", l.color);
-    if (temp.IsDefined()) {
-        float k = 0;
-        if (rd.readFloat(temp, path + ".temperature", k, Range::closed(1000, 40000)))
-            l.temperature = k;
-    }
-    if (l.type != LightType::Environment && rebind(v, Reader::get(n, "power")).IsDefined())
-        rd.readFloat(v, path + ".power", l.power, Range::above(0));
-    if (l.type == LightType::Area) {
-        if (rebind(v, Reader::get(n, "center")).IsDefined())
-            rd.readVec3(v, path + ".center", l.center);
-        if (rebind(v, Reader::get(n, "size")).IsDefined()) {
-            Range pos = Range::above(0);
-            if (v.IsScalar()) {
-                float w = 0;
-                if (rd.readFloat(v, path + ".size", w, pos)) l.size = Vec3f(w, w, 0);
-            } else if (v.IsSequence() && v.size() == 2) {
-                float w = 0, h = 0;
-                bool ok = rd.readFloat(v[0], path + ".size[0]", w, pos);
-                ok = rd.readFloat(v[1], path + ".size[1]", h, pos) && ok;
-                if (ok) l.size = Vec3f(w, h, 0);
-            } else {
-                rd.error(v, path + ".size",
-                         "expected [width, height] or one number, got " + describeNode(v));
-            }
-        }
-        if (rebind(v, Reader::get(n, "normal")).IsDefined() &&
-            rd.readVec3(v, path + ".normal", l.normal) && length(l.normal) <= 0)
-            rd.error(v, path + ".normal", "the normal must not be zero");
-    }
-    if (l.type == LightType::Point || l.type == LightType::Spot)
-        if (rebind(v, Reader::get(n, "position")).IsDefined())
-            rd.readVec3(v, path + ".position", l.position);
-    if (l.type == LightType::Spot) {
-        if (rebind(v, Reader::get(n, "direction")).IsDefined() &&
-            rd.readVec3(v, path + ".direction", l.direction) && length(l.direction) <= 0)
-            rd.error(v, path + ".direction", "the direction must not be zero");
-        if (rebind(v, Reader::get(n, "angle")).IsDefined())
-            rd.readFloat(v, path + ".angle", l.angle, {0, 90, true, false});
-    }
-    s.lights.push_back(l);
 }
 
 } // namespace
@@ -540,7 +456,7 @@ bool buildScene(const YAML::Node& root, Reader& rd, const std::string& baseDir,
     if (rebind(v, Reader::get(root, "materials")).IsDefined()) parseMaterials(v, rd, s);
     if (rebind(v, Reader::get(root, "lights")).IsDefined() && rd.checkSequence(v, "lights"))
         for (size_t i = 0; i < v.size(); ++i)
-            parseLight(v[i], "lights[" + std::to_string(i) + "]", rd, s);
+            parseLight(v[i], "lights[" + std::to_string(i) + "]", baseDir, options, rd, s);
     if (rebind(v, Reader::get(root, "objects")).IsDefined() && rd.checkSequence(v, "objects"))
         parseObjects(v, rd, baseDir, options, s);
     resolveDesignIors(root, rd, s);

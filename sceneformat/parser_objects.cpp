@@ -314,22 +314,7 @@ void parseObjects(const YAML::Node& list, Reader& rd, const std::string& baseDir
         }
         o.type = ObjectType(t);
         // Keys of another object type "do not apply"; others are unknown.
-        {
-            std::vector<std::string> allowed = keysFor(o.type);
-            std::vector<SceneError> tmp;
-            Reader probe(rd.file(), tmp);
-            probe.checkMap(n, path, all);
-            rd.noteNulls(n);
-            for (auto& e : tmp) rd.errorAt(e.line, e.column, e.path, e.message);
-            for (auto it = n.begin(); it != n.end(); ++it) {
-                if (!it->first.IsScalar()) continue;
-                const std::string& k = it->first.Scalar();
-                if (std::find(all.begin(), all.end(), k) != all.end() &&
-                    std::find(allowed.begin(), allowed.end(), k) == allowed.end())
-                    rd.error(it->first, path + "." + k,
-                             "\"" + k + "\" does not apply to " + kObjectTypes[t] + " objects");
-            }
-        }
+        checkTypedKeys(n, path, rd, keysFor(o.type), all, kObjectTypes[t] + " objects");
         YAML::Node v;
         if (rebind(v, Reader::get(n, "id")).IsDefined() && rd.readString(v, path + ".id", o.id)) {
             bool valid = !o.id.empty() && !std::isdigit((unsigned char)o.id[0]);

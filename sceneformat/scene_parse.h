@@ -14,6 +14,14 @@ bool loadYaml(const std::string& text, Reader& rd, YAML::Node& out);
 bool buildScene(const YAML::Node& root, Reader& rd, const std::string& baseDir,
                 const ParseOptions& options, SceneDesc& scene);
 
+// Reports keys of `all` that are not in `allowed` as "does not apply to <what>", others as
+// unknown.
+void checkTypedKeys(const YAML::Node& n, const std::string& path, Reader& rd,
+                    const std::vector<std::string>& allowed, const std::vector<std::string>& all,
+                    const std::string& what);
+// One entry of lights: [...] (parser_lights.cpp).
+void parseLight(const YAML::Node& n, const std::string& path, const std::string& baseDir,
+                const ParseOptions& options, Reader& rd, SceneDesc& scene);
 // objects: [...] (parser_objects.cpp); materials must already be parsed.
 void parseObjects(const YAML::Node& list, Reader& rd, const std::string& baseDir,
                   const ParseOptions& options, SceneDesc& scene);
