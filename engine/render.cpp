@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <ctime>
+#include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -77,6 +78,24 @@ void describeEnvironment(const SceneDesc& desc, const Scene& scene, RenderStats&
     if (map->repairedTexels() > 0)
         stats.warn("environment map " + ld.file + ": " + std::to_string(map->repairedTexels()) +
                    " negative or non-finite texels emit nothing");
+}
+
+// Each gem's facets by kind (a generated cut's facet kinds, a GemCad design's tier names), so a
+// render says which stone it cut: "57 facets: bezel 8, girdle 16, ...".
+void describeGems(const SceneDesc& desc, RenderStats& stats) {
+    for (size_t i = 0; i < desc.objects.size(); ++i) {
+        const ObjectDesc& o = desc.objects[i];
+        if (o.type != ObjectType::Gem || !o.mesh || o.mesh->facetKinds.empty()) continue;
+        std::map<std::string, int> byKind;
+        for (const std::string& k : o.mesh->facetKinds) ++byKind[k.empty() ? "(unnamed)" : k];
+        std::string text = std::to_string(o.mesh->facetKinds.size()) + " facets:";
+        const char* sep = " ";
+        for (auto& [kind, n] : byKind) {
+            text += sep + kind + " " + std::to_string(n);
+            sep = ", ";
+        }
+        stats.set("gems", o.id.empty() ? "objects[" + std::to_string(i) + "]" : o.id, text, "");
+    }
 }
 
 void validate(const SceneDesc& d) {
@@ -226,6 +245,7 @@ RenderResult render(const SceneDesc& desc, const RenderControl& control) {
         pre.set("scene", "facets", int64_t(scene.facetCount()), "");
         pre.set("scene", "lights", int64_t(scene.lights().size()), "");
         describeEnvironment(desc, scene, pre);
+        describeGems(desc, pre);
         if (control.onLog)
             control.onLog(LogLevel::Info, "scene built: " + std::to_string(scene.triangleCount()) +
                                               " triangles, " +

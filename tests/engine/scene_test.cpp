@@ -1,6 +1,9 @@
 // The Embree scene: hits, global facet ids, robust spawning (no self-hits, no leaks at edges and
-// vertices of closed meshes, no tunnelling through thin parts), ray counting.
+// vertices of closed meshes, no tunnelling through thin parts), ray counting, and the stats a
+// render gives of its gems.
+#include "engine/render.h"
 #include "engine/scene/scene.h"
+#include "sceneformat/gems/gem.h"
 #include "tests/engine/test_scenes.h"
 
 #include <gtest/gtest.h>
@@ -156,4 +159,20 @@ TEST(Scene, GrazingRaysAlongEdgesAndFacesGiveFiniteHits) {
     Hit h;
     ASSERT_TRUE(scene.intersect(Ray{Vec3f(-3, 1 - 1e-6f, 0.3f), Vec3f(1, 0, 0)}, h));
     EXPECT_NEAR(h.p.x, -1.0f, 1e-5f);
+}
+
+TEST(Scene, RenderStatsListEachGemsFacetsByKind) {
+    SceneDesc s = test::baseScene(8, 8, 1);
+    int glass = test::addMaterial(s, test::glass("glass", 2.4));
+    GemDesc g; // the round brilliant's defaults
+    ObjectDesc& o = test::addMesh(s, generateGem(g), glass, ObjectType::Gem);
+    o.id = "stone";
+    o.gem = g;
+    s.lights.push_back(test::pointLight(Vec3f(0, 3, 0), 10));
+    RenderResult r = render(s);
+    const RenderStats::Entry* e = r.stats.find("gems", "stone");
+    ASSERT_NE(e, nullptr);
+    EXPECT_EQ(std::get<std::string>(e->value),
+              "73 facets: bezel 8, girdle 16, lower_half 16, pavilion_main 8, star 8, table 1, "
+              "upper_half 16");
 }
