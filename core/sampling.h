@@ -4,6 +4,9 @@
 
 #include "core/math.h"
 
+#include <cmath>
+#include <cstdint>
+
 namespace gpm {
 
 // Cosine-weighted hemisphere sample around +z (Malley's method on a concentric disk).
@@ -12,5 +15,14 @@ Vec2f sampleConcentricDisk(const Vec2f& u);
 Vec3f sampleUniformSphere(const Vec2f& u);
 // Uniform direction in the cone around +z with cos θ >= cosMax.
 Vec3f sampleUniformCone(const Vec2f& u, float cosMax);
+
+// Element i of the golden-ratio (R1) sequence rotated by `offset`: frac(offset + i·φ⁻¹). Any
+// run of consecutive elements is evenly spread over [0,1) (the low-discrepancy stratification
+// of the wavelengths a pixel's samples or a pass's photons draw), for any count.
+inline float goldenSequence(float offset, uint64_t i) {
+    double x = double(offset) + double(i % (1ull << 52)) * 0.61803398874989484820;
+    float f = float(x - std::floor(x));
+    return f < 1.0f ? f : 0.0f;
+}
 
 } // namespace gpm

@@ -24,6 +24,9 @@ namespace gpm {
 
 namespace {
 
+// Where the counts of committed paths are (docs/engine.md, "Spectral transport").
+constexpr const char* kCommitNote = "; the rest stay RGB (counts.spectral_paths, photons.spectral)";
+
 SpectralContext decideSpectral(const SceneDesc& desc, RenderStats& stats) {
     SpectralContext sc;
     std::string dispersive;
@@ -35,7 +38,11 @@ SpectralContext decideSpectral(const SceneDesc& desc, RenderStats& stats) {
     switch (desc.render.spectral) {
     case SpectralMode::On:
         sc.mode = ColorMode::Spectral;
-        stats.effect("spectral", true, "render.spectral: on");
+        stats.effect("spectral", !dispersive.empty(),
+                     dispersive.empty()
+                         ? "render.spectral: on, but no dispersive material: every path stays RGB"
+                         : "render.spectral: on: paths commit to wavelengths where they meet " +
+                               std::string("\"") + dispersive + "\"" + kCommitNote);
         break;
     case SpectralMode::Off:
         sc.mode = ColorMode::Rgb;
@@ -48,7 +55,9 @@ SpectralContext decideSpectral(const SceneDesc& desc, RenderStats& stats) {
         if (desc.hasDispersiveMaterial()) {
             sc.mode = ColorMode::Spectral;
             stats.effect("spectral", true,
-                         "auto: dispersive material \"" + dispersive + "\" present");
+                         "auto: dispersive material \"" + dispersive +
+                             "\" present: paths commit to wavelengths where they meet it" +
+                             kCommitNote);
         } else {
             sc.mode = ColorMode::Rgb;
             stats.effect("spectral", false, "auto: no dispersive material");
@@ -115,8 +124,8 @@ int threadsFor(const SceneDesc& d) {
 // Sections and keys summed over passes; every other entry is the last pass's.
 bool summedOverPasses(const RenderStats::Entry& e) {
     if (e.section == "phases") return true;
-    return e.section == "counts" &&
-           (e.key == "samples" || e.key == "rays" || e.key == "nan_samples");
+    return e.section == "counts" && (e.key == "samples" || e.key == "rays" ||
+                                     e.key == "nan_samples" || e.key == "spectral_paths");
 }
 
 // Folds one pass's stats into the render's: sums phases and counts, keeps the rest of the last.

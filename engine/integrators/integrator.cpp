@@ -115,6 +115,10 @@ void setPassCounts(RenderStats& stats, const PixelLoopOptions& opt, int width, i
     stats.set("counts", "max_depth", maxDepth, "");
 }
 
+void setSpectralPaths(RenderStats& stats, const SpectralContext& sc, uint64_t committed) {
+    if (sc.spectral()) stats.set("counts", "spectral_paths", int64_t(committed), "samples");
+}
+
 Ray generateCameraRay(const Scene& scene, int x, int y, Rng& rng) {
     float fx = float(x) + rng.uniform();
     float fy = float(y) + rng.uniform();
@@ -198,7 +202,7 @@ float misEmissionWeight(const Scene& scene, int lightIndex, const Vec3f& prevP, 
 SpecularChain followSpecularChain(const Scene& scene, Ray ray, SampledWavelengths& wl, Rng& rng,
                                   uint32_t maxDepth) {
     SpecularChain c;
-    if (!scene.spectral().spectral()) c.throughput.v[3] = 0;
+    if (!wl.spectral) c.throughput.v[3] = 0; // RGB in v[0..2] until a dispersive interface
     for (;;) {
         Hit h;
         if (!scene.intersect(ray, h)) {
@@ -218,6 +222,7 @@ SpecularChain followSpecularChain(const Scene& scene, Ray ray, SampledWavelength
             return c;
         }
         if (c.depth >= maxDepth) return c;
+        if (h.material->isDispersive()) scene.spectral().commit(wl, {&c.throughput, &c.emitted});
         BsdfSample bs = h.material->sample(-ray.d, h.ng, wl, rng.uniform(), rng.uniform2(),
                                            TransportMode::Radiance);
         if (!bs.valid()) return c;

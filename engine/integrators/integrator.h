@@ -4,6 +4,7 @@
 #pragma once
 
 #include "core/rng.h"
+#include "core/sampling.h"
 #include "engine/progressive/pass.h"
 #include "engine/render_control.h"
 #include "engine/scene/interior.h"
@@ -105,6 +106,18 @@ void setPassCounts(RenderStats& stats, const PixelLoopOptions& options, int widt
 inline Rng pixelRng(uint64_t seed, int width, int x, int y, uint32_t sample) {
     return Rng(seed, uint64_t(y) * uint64_t(width) + uint64_t(x), sample);
 }
+
+// The uniform pixel (x, y)'s sample s draws its hero wavelength from (when its path commits):
+// one random offset per pixel and pass, then the golden-ratio sequence, so the wavelengths of a
+// pixel's samples are stratified and its colour converges like its brightness.
+inline float pixelWavelengthU(uint64_t seed, int width, int x, int y, uint32_t sample) {
+    Rng offset(seed ^ 0x6a09e667f3bcc909ull, uint64_t(y) * uint64_t(width) + uint64_t(x));
+    return goldenSequence(offset.uniform(), sample);
+}
+
+// counts.spectral_paths (spectral mode): the camera samples whose path met a dispersive
+// interface and so committed to wavelengths; the rest stayed RGB.
+void setSpectralPaths(RenderStats& stats, const SpectralContext& sc, uint64_t committed);
 
 // Camera ray for pixel (x, y) with a uniform sub-pixel jitter and lens sample from rng.
 Ray generateCameraRay(const Scene& scene, int x, int y, Rng& rng);

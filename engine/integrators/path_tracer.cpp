@@ -1,6 +1,7 @@
 // The path tracer: one camera path per sample, next-event estimation with the power heuristic.
 #include "engine/integrators/path_tracer.h"
 
+#include <atomic>
 #include <string>
 
 namespace gpm {
@@ -10,12 +11,12 @@ PathSample tracePath(const Scene& scene, Ray ray, SampledWavelengths& wl, Rng& r
     PathSample out;
     const SpectralContext& sc = scene.spectral();
     SampledSpectrum beta(1.0f);
-    if (!sc.spectral()) beta.v[3] = 0;
-    bool specular = true;           // the previous bounce was delta (or this is the camera ray)
-    bool firstVertex = true;        // directly visible from the camera, no bounce yet
-    bool firstDelta = false;        // the camera ray's first hit is a mirror/dielectric
-    bool sawDiffuse = false;        // some non-delta vertex precedes the current segment
-    bool deltaSinceDiffuse = false; // ≥1 delta bounce since the last non-delta vertex
+    if (!wl.spectral) beta.v[3] = 0; // RGB in v[0..2] until a dispersive interface
+    bool specular = true;            // the previous bounce was delta (or this is the camera ray)
+    bool firstVertex = true;         // directly visible from the camera, no bounce yet
+    bool firstDelta = false;         // the camera ray's first hit is a mirror/dielectric
+    bool sawDiffuse = false;         // some non-delta vertex precedes the current segment
+    bool deltaSinceDiffuse = false;  // ≥1 delta bounce since the last non-delta vertex
     float prevPdf = 0;
     Vec3f prevP, prevN;
     // Emission found along the path, sorted into the AOV classes.
@@ -64,6 +65,9 @@ PathSample tracePath(const Scene& scene, Ray ray, SampledWavelengths& wl, Rng& r
             sawDiffuse = true;
             deltaSinceDiffuse = false;
         }
+        // Wavelengths only where dispersion needs them: what the path found so far goes along.
+        if (mat.isDispersive())
+            sc.commit(wl, {&beta, &out.L, &out.direct, &out.specular, &out.caustic});
         BsdfSample bs =
             mat.sample(wo, h.ng, wl, rng.uniform(), rng.uniform2(), TransportMode::Radiance);
         if (!bs.valid()) break;
@@ -159,10 +163,12 @@ RenderResult PathTracer::render(const Scene& scene, const SceneDesc& desc, const
 
     uint64_t rays0 = scene.rayCount();
     double t0 = nowSeconds();
+    std::atomic<uint64_t> spectralPaths{0};
     result.image = renderPixels(W, H, opt, control, stats, [&](int x, int y, PixelSink& sink) {
+        uint64_t committed = 0;
         for (uint32_t s = 0; s < sink.samples(); ++s) {
             Rng rng = pixelRng(st.seed, W, x, y, s);
-            SampledWavelengths wl = sc.sampleWavelengths(rng.uniform());
+            SampledWavelengths wl = sc.deferWavelengths(pixelWavelengthU(st.seed, W, x, y, s));
             Ray ray = generateCameraRay(scene, x, y, rng);
             PathSample ps = tracePath(scene, ray, wl, rng, st);
             sink.addSample(sc.toRgb(ps.L, wl));
@@ -172,8 +178,11 @@ RenderResult PathTracer::render(const Scene& scene, const SceneDesc& desc, const
             if (aovNormal >= 0) sink.addAov(size_t(aovNormal), ps.normal);
             if (aovCaustic >= 0) sink.addAov(size_t(aovCaustic), sc.toRgb(ps.caustic, wl));
             if (aovSpecular >= 0) sink.addAov(size_t(aovSpecular), sc.toRgb(ps.specular, wl));
+            committed += wl.spectral ? 1 : 0;
         }
+        spectralPaths.fetch_add(committed, std::memory_order_relaxed);
     });
+    setSpectralPaths(stats, sc, spectralPaths.load());
     double dt = nowSeconds() - t0;
     uint64_t rays = scene.rayCount() - rays0;
     stats.set("phases", "render_s", dt, "s");

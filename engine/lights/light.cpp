@@ -68,7 +68,7 @@ Light::Light(const LightDesc& d, const SpectralContext& ctx, const Vec3f& sceneC
 
 SampledSpectrum Light::emission(const SampledWavelengths& wl) const {
     SampledSpectrum s;
-    if (m_blackbody && m_ctx.spectral()) {
+    if (m_blackbody && wl.spectral) {
         for (int i = 0; i < kSpectrumSamples; ++i)
             s.v[i] = blackbodyNormalized(wl.lambda[i], m_kelvin);
     } else {

@@ -28,7 +28,7 @@ bool refract(const Vec3f& wi, const Vec3f& n, float eta, Vec3f& wt) {
 
 Material::Material(const MaterialDesc& desc, const SpectralContext& ctx)
     : m_type(desc.type), m_name(desc.name), m_color(desc.color), m_absorption(desc.absorption),
-      m_spectral(ctx.spectral()), m_ctx(ctx) {
+      m_ctx(ctx) {
     if (m_type == MaterialType::Dielectric) {
         m_dispersive = desc.ior.dispersive();
         m_hasAbsorption = maxComponent(m_absorption) > 0;
@@ -52,7 +52,7 @@ float Material::ior(float lambda) const {
 }
 
 float Material::iorHero(const SampledWavelengths& wl) const {
-    if (!m_dispersive || !m_spectral) return m_iorConstant;
+    if (!m_dispersive || !wl.spectral) return m_iorConstant;
     return ior(wl.lambda[0]);
 }
 
@@ -64,7 +64,7 @@ SampledSpectrum Material::transmittance(float distance, const SampledWavelengths
     if (!m_hasAbsorption) return SampledSpectrum(1.0f);
     SampledSpectrum sigma = m_ctx.fromRgb(m_absorption, wl);
     SampledSpectrum t = exp(sigma * (-distance));
-    if (!m_spectral) t.v[3] = 0;
+    if (!wl.spectral) t.v[3] = 0;
     return t;
 }
 
@@ -111,26 +111,26 @@ BsdfSample Material::sample(const Vec3f& wo, const Vec3f& ng, SampledWavelengths
             bs.wi = reflect(wo, n);
             bs.pdf = F;
             SampledSpectrum fr(F);
-            if (m_dispersive && m_spectral && !wl.secondaryTerminated) {
+            if (m_dispersive && wl.spectral && !wl.secondaryTerminated) {
                 for (int i = 1; i < kSpectrumSamples; ++i) {
                     float ni = ior(wl.lambda[i]);
                     fr.v[i] = fresnelDielectric(cosI, entering ? ni : 1.0f / ni);
                 }
             }
-            if (!m_spectral) fr.v[3] = 0;
+            if (!wl.spectral) fr.v[3] = 0;
             bs.f = fr / cosI;
             bs.weight = fr / F;
             return bs;
         }
         Vec3f wt;
         if (!refract(wo, n, eta, wt)) return bs; // unreachable: F = 1 under TIR
-        if (m_dispersive && m_spectral) wl.terminateSecondary();
+        if (m_dispersive && wl.spectral) wl.terminateSecondary();
         float T = 1.0f - F;
         bs.wi = wt;
         bs.pdf = T;
         bs.transmission = true;
         SampledSpectrum ft(T);
-        if (!m_spectral) ft.v[3] = 0;
+        if (!wl.spectral) ft.v[3] = 0;
         // The tint colours light once, on the way in.
         if (entering) ft *= albedo(wl);
         if (mode == TransportMode::Radiance) ft *= 1.0f / (eta * eta);

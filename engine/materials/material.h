@@ -84,7 +84,6 @@ private:
     Vec3f m_absorption{0, 0, 0};
     bool m_dispersive = false;
     bool m_hasAbsorption = false;
-    bool m_spectral = false;
     SpectralContext m_ctx;
     float m_iorConstant = 1.5f;
     std::vector<float> m_iorTable; // n at 360..830 nm, 1 nm steps (dispersive only)

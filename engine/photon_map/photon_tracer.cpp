@@ -3,6 +3,7 @@
 #include "engine/photon_map/photon_tracer.h"
 
 #include "core/rng.h"
+#include "core/sampling.h"
 #include "engine/photon_map/targeted_emitter.h"
 #include "engine/scene/interior.h"
 #include "engine/scene/scene.h"
@@ -37,8 +38,8 @@ constexpr uint64_t kMinSegments = 1ull << 24;
 constexpr uint64_t kMinBatch = 64;
 
 // Mean of a throughput factor over the channels in use (RGB: 3; spectral: the live wavelengths).
-float meanActive(const SampledSpectrum& s, const SampledWavelengths& wl, bool spectral) {
-    if (!spectral) return (s.v[0] + s.v[1] + s.v[2]) * (1.0f / 3.0f);
+float meanActive(const SampledSpectrum& s, const SampledWavelengths& wl) {
+    if (!wl.spectral) return (s.v[0] + s.v[1] + s.v[2]) * (1.0f / 3.0f);
     float sum = 0;
     int n = 0;
     for (int i = 0; i < kSpectrumSamples; ++i)
@@ -66,6 +67,7 @@ struct ChunkOut {
     uint64_t traced = 0;
     uint64_t nan = 0;
     uint64_t segments = 0; // intersection rays traced
+    uint64_t spectral = 0; // photons that committed to wavelengths (met a dispersive surface)
 };
 
 struct TraceContext {
@@ -74,7 +76,7 @@ struct TraceContext {
     const TargetedEmitter* targeted = nullptr; // set: the caustic pass (targeted emission)
     uint64_t stream = kPhotonStream;
     float invReference = 0;
-    bool spectral = false;
+    float wavelengthOffset = 0; // rotation of the pass's golden-ratio wavelength sequence
     bool wantCaustic = false, wantGlobal = false; // maps this pass fills
 };
 
@@ -86,7 +88,11 @@ void tracePhoton(const TraceContext& ctx, uint64_t index, ChunkOut& out) {
     int li = ctx.targeted ? ctx.targeted->chooseLight(rng.uniform(), pmf)
                           : scene.lightSampler().sample(rng.uniform(), pmf);
     if (li < 0 || !(pmf > 0)) return;
-    SampledWavelengths wl = scene.spectral().sampleWavelengths(rng.uniform());
+    // RGB until the photon meets a dispersive interface; the hero wavelengths of a pass's
+    // photons then follow the golden-ratio sequence by photon index (stratified, and the same
+    // on any number of threads).
+    SampledWavelengths wl =
+        scene.spectral().deferWavelengths(goldenSequence(ctx.wavelengthOffset, index));
     const Light& light = scene.lights()[size_t(li)];
     LightEmissionSample es;
     if (ctx.targeted) {
@@ -134,7 +140,7 @@ void tracePhoton(const TraceContext& ctx, uint64_t index, ChunkOut& out) {
                 d.rec.facet = hit.facet;
                 d.rec.setDepth(int(depth));
                 uint8_t flags = 0;
-                if (ctx.spectral) flags |= kPhotonSpectral;
+                if (wl.spectral) flags |= kPhotonSpectral;
                 if (wl.secondaryTerminated) flags |= kPhotonDispersed;
                 d.emitted = index;
                 d.histBegin = histBegin;
@@ -155,12 +161,13 @@ void tracePhoton(const TraceContext& ctx, uint64_t index, ChunkOut& out) {
         } else {
             anySpecular = true;
         }
+        if (m.isDispersive() && scene.spectral().commit(wl, {&beta})) ++out.spectral;
         BsdfSample bs =
             m.sample(wo, hit.ng, wl, rng.uniform(), rng.uniform2(), TransportMode::Importance);
         if (!bs.valid()) break;
         // Russian roulette by the interaction's albedo (dissertation 3.1.2): survivors keep
         // their power (exactly so for grey surfaces), the rest are absorbed.
-        float q = std::min(1.0f, meanActive(bs.weight, wl, ctx.spectral));
+        float q = std::min(1.0f, meanActive(bs.weight, wl));
         if (!(q > 0) || rng.uniform() >= q) break;
         beta *= bs.weight * (1.0f / q);
         ray = spawnRay(hit, bs.wi);
@@ -238,7 +245,7 @@ uint64_t runPass(TraceContext ctx, MapBuilder* caustic, MapBuilder* global, uint
                 out.deposits.clear();
                 out.history.clear();
                 out.rays.clear();
-                out.traced = out.nan = out.segments = 0;
+                out.traced = out.nan = out.segments = out.spectral = 0;
                 uint64_t lo = emitted + c * chunk, hi = std::min(emitted + n, lo + chunk);
                 for (uint64_t i = lo; i < hi; ++i) tracePhoton(ctx, i, out);
             }
@@ -246,6 +253,7 @@ uint64_t runPass(TraceContext ctx, MapBuilder* caustic, MapBuilder* global, uint
         for (const ChunkOut& out : chunks) {
             result.traced += out.traced;
             result.nanPhotons += out.nan;
+            result.spectralPhotons += out.spectral;
             segments += out.segments;
             result.recordedRays.insert(result.recordedRays.end(), out.rays.begin(), out.rays.end());
             for (const Deposit& d : out.deposits)
@@ -322,7 +330,7 @@ PhotonPassResult tracePhotons(const Scene& scene, const PhotonTracerSettings& se
     TraceContext ctx;
     ctx.scene = &scene;
     ctx.settings = &settings;
-    ctx.spectral = scene.spectral().spectral();
+    ctx.wavelengthOffset = Rng(settings.seed, 0x9b05688c2b3e6c1full).uniform();
     MapBuilder global{&result.global, settings.globalTarget};
     MapBuilder caustic{&result.caustic, spheres.empty() ? 0 : settings.causticTarget};
     result.global.photons.reserve(global.target + 16);
@@ -386,6 +394,9 @@ const char* toString(PhotonStop s) {
 void reportPhotonPass(const PhotonPassResult& r, RenderStats& stats) {
     stats.set("photons", "emitted", int64_t(r.emitted), "photons");
     stats.set("photons", "traced", int64_t(r.traced), "photons");
+    // Photons that met a dispersive surface and committed to wavelengths; the rest carry RGB.
+    if (r.spectralPhotons > 0)
+        stats.set("photons", "spectral", int64_t(r.spectralPhotons), "photons");
     stats.set("photons", "photon_rays", int64_t(r.rays), "rays");
     stats.set("photons", "caustic_emitted", int64_t(r.caustic.emitted), "photons");
     stats.set("photons", "caustic_stored", int64_t(r.caustic.photons.size()), "photons");

@@ -3,10 +3,10 @@
 // Deterministic: photon i draws only from Rng(seed, i, tag), and maps keep emission order.
 #pragma once
 
-#include "engine/photon_map/photon.h"
-#include "engine/render_control.h"
 #include "core/ray.h"
 #include "core/stats.h"
+#include "engine/photon_map/photon.h"
+#include "engine/render_control.h"
 
 #include <cstdint>
 #include <vector>
@@ -78,10 +78,11 @@ struct PhotonMapData {
 
 struct PhotonPassResult {
     PhotonMapData caustic, global;
-    uint64_t emitted = 0;    // photons emitted in total
-    uint64_t traced = 0;     // of those, traced (the rest carried nothing: aimed at no target)
-    uint64_t rays = 0;       // intersection rays traced
-    uint64_t nanPhotons = 0; // photons dropped for a non-finite power (should stay 0)
+    uint64_t emitted = 0;         // photons emitted in total
+    uint64_t traced = 0;          // of those, traced (the rest carried nothing: aimed at no target)
+    uint64_t rays = 0;            // intersection rays traced
+    uint64_t nanPhotons = 0;      // photons dropped for a non-finite power (should stay 0)
+    uint64_t spectralPhotons = 0; // traced photons that committed to wavelengths
     double seconds = 0;
     float referencePower = 0;      // sum of the lights' luminance power (W): global storage scale
     float causticReference = 0;    // expected power of one targeted caustic photon (storage scale)

@@ -71,7 +71,7 @@ TargetedEmitter::TargetedEmitter(const Scene& scene, std::vector<TargetSphere> s
         const int m = 2048;
         for (int k = 0; k < m; ++k) {
             Rng rng(seed ^ 0x9e3779b97f4a7c15ull, l, uint64_t(k));
-            SampledWavelengths wl = scene.spectral().sampleWavelengths(rng.uniform());
+            SampledWavelengths wl = scene.spectral().deferWavelengths(rng.uniform());
             LightEmissionSample es;
             if (sample(lights[l], rng, wl, es)) sum += std::max(0.0f, es.power.average());
         }

@@ -169,9 +169,26 @@ Vec3f blackbodyRgb(float kelvin) {
     return spectrumToRgb([kelvin](float l) { return blackbodyNormalized(l, kelvin); });
 }
 
+SampledWavelengths SpectralContext::deferWavelengths(float u) const {
+    SampledWavelengths wl;
+    wl.u = u;
+    return wl;
+}
+
+bool SpectralContext::commit(SampledWavelengths& wl,
+                             std::initializer_list<SampledSpectrum*> carried) const {
+    if (!spectral() || wl.spectral) return false;
+    const SampledWavelengths committed = sampleWavelengths(wl.u);
+    for (SampledSpectrum* s : carried) *s = fromRgb(Vec3f(s->v[0], s->v[1], s->v[2]), committed);
+    wl = committed;
+    return true;
+}
+
 SampledWavelengths SpectralContext::sampleWavelengths(float u) const {
     SampledWavelengths wl;
+    wl.u = u;
     if (!spectral()) return wl;
+    wl.spectral = true;
     // The same inverse CDF as sampleVisibleWavelength, cheaper and exact: with
     // y = tanh(a(λ - μ)) drawn uniformly in [t0, t1], λ = μ + atanh(y) / a needs one log, and the
     // pdf a·sech²(a(λ - μ)) / (t1 - t0) = norm · (1 - y²) none (the photon pass draws 4 per
@@ -190,7 +207,7 @@ SampledWavelengths SpectralContext::sampleWavelengths(float u) const {
 }
 
 SampledSpectrum SpectralContext::fromRgb(const Vec3f& rgb, const SampledWavelengths& wl) const {
-    if (!spectral()) return {rgb.x, rgb.y, rgb.z, 0.0f};
+    if (!wl.spectral) return {rgb.x, rgb.y, rgb.z, 0.0f};
     // Grey is the flat spectrum (the bases sum to 1): skip the table for floors, walls, white
     // lights.
     if (rgb.x == rgb.y && rgb.y == rgb.z) return SampledSpectrum(std::max(0.0f, rgb.x));
@@ -204,7 +221,7 @@ SampledSpectrum SpectralContext::fromRgb(const Vec3f& rgb, const SampledWaveleng
 }
 
 Vec3f SpectralContext::toRgb(const SampledSpectrum& s, const SampledWavelengths& wl) const {
-    if (!spectral()) return {s.v[0], s.v[1], s.v[2]};
+    if (!wl.spectral) return {s.v[0], s.v[1], s.v[2]};
     const auto& t = tables();
     Vec3f rgb(0, 0, 0);
     for (int i = 0; i < kSpectrumSamples; ++i) {

@@ -5,6 +5,7 @@
 #include "core/math.h"
 
 #include <cmath>
+#include <initializer_list>
 
 namespace gpm {
 
@@ -74,12 +75,16 @@ inline SampledSpectrum exp(const SampledSpectrum& a) {
 }
 
 // The wavelengths one camera path or photon carries: a hero wavelength and 3 companions rotated
-// evenly through the sampling CDF. In RGB mode lambda[] is unused and pdf[] = 1.
+// evenly through the sampling CDF (`spectral`), or none yet: the path carries linear RGB in
+// v[0..2] and commits to wavelengths only where dispersion needs them (SpectralContext::commit),
+// drawing the hero from `u`. Uncommitted, lambda[] is unused and pdf[] = 1.
 struct SampledWavelengths {
     float lambda[kSpectrumSamples] = {kRgbModeLambda, kRgbModeLambda, kRgbModeLambda,
                                       kRgbModeLambda};
     float pdf[kSpectrumSamples] = {1, 1, 1, 1};
     bool secondaryTerminated = false;
+    bool spectral = false; // committed: lambda[] and pdf[] are samples
+    float u = 0;           // the uniform a deferred commit draws the hero wavelength from
 
     // After a wavelength-dependent direction change only the hero survives; it then stands for
     // all four samples (pbrt-v4's TerminateSecondary), keeping the estimate unbiased.
@@ -102,10 +107,18 @@ struct SpectralContext {
     // Spectral: hero λ from u by the visible-wavelength pdf, companions at CDF offsets k/4.
     // RGB: the fixed RGB-mode sample (pdf 1).
     SampledWavelengths sampleWavelengths(float u) const;
+    // What the integrators start every camera path and photon with: RGB, to be committed to
+    // the wavelengths sampleWavelengths(u) would give where the path first meets a dispersive
+    // interface (spectral mode), so paths that never do carry no colour noise.
+    SampledWavelengths deferWavelengths(float u) const;
+    // Commits a deferred sample (spectral mode, not yet committed; else does nothing and returns
+    // false) and turns each carried RGB quantity (throughput, radiance found so far) into the
+    // spectrum fromRgb gives it at the new wavelengths.
+    bool commit(SampledWavelengths& wl, std::initializer_list<SampledSpectrum*> carried) const;
     // A linear Rec.709 reflectance/albedo (or any linear RGB quantity: absorption coefficients,
-    // emission) as a spectrum at `wl` (RGB mode: the colour itself).
+    // emission) as a spectrum at `wl` (uncommitted: the colour itself).
     SampledSpectrum fromRgb(const Vec3f& rgb, const SampledWavelengths& wl) const;
-    // Monte Carlo estimate of linear Rec.709 RGB from a sampled spectrum (RGB mode: v[0..2]).
+    // Monte Carlo estimate of linear Rec.709 RGB from a sampled spectrum (uncommitted: v[0..2]).
     Vec3f toRgb(const SampledSpectrum& s, const SampledWavelengths& wl) const;
 };
 

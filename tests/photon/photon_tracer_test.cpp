@@ -106,10 +106,9 @@ TEST(PhotonTracer, RussianRouletteWithColouredAlbedo) {
             << "channel " << c;
 }
 
-TEST(PhotonTracer, SpectralPhotonsCarryTheLightsFlux) {
-    // Spectral mode: one hero wavelength + companions per photon, converted to RGB at the
-    // deposit. A grey box (the constant spectrum 0.5 at every wavelength) keeps the analytic
-    // series exact for the coloured light.
+TEST(PhotonTracer, PhotonsStayRgbWithoutDispersionInSpectralMode) {
+    // Spectral mode, but nothing dispersive: no photon commits to wavelengths (so none carries
+    // colour noise), and the flux follows the analytic series for the coloured light.
     PhotonTracerSettings st;
     st.globalTarget = 200000;
     st.globalContent = GlobalMapContent::All;
@@ -119,7 +118,8 @@ TEST(PhotonTracer, SpectralPhotonsCarryTheLightsFlux) {
     Vec3d got = storedFlux(t.pass.global);
     for (int c = 0; c < 3; ++c)
         EXPECT_NEAR(got[c] / (double(flux[c]) * series(0.5, 0, 10)), 1.0, 0.015) << "channel " << c;
-    for (const Photon& p : t.pass.global.photons) ASSERT_TRUE(p.flags & kPhotonSpectral);
+    for (const Photon& p : t.pass.global.photons) ASSERT_FALSE(p.flags & kPhotonSpectral);
+    EXPECT_EQ(t.pass.spectralPhotons, 0u);
 }
 
 TEST(PhotonTracer, MapsAreIdenticalForOneAndTwoThreads) {

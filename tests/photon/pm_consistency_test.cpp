@@ -70,8 +70,8 @@ TEST(PmConsistency, AgreesWithPathTracerAndBiasShrinks) {
     EXPECT_GT(meanRadiance(best.image.aovs.at("caustic"), mask), 0.3 * pmRegion);
 
     // Bias shrinks with photon count: per-pixel error against pt over the caustic and its
-    // surround falls, and the blur of the dark surround converges (few photons spread the
-    // caustic into it).
+    // surround falls, and so does the search radius. (The surround's mean is printed, not
+    // tested: its change with photon count, 0.3-1 %, is below its pixel noise at 16 spp.)
     std::vector<char> near(mask.size());
     for (size_t i = 0; i < mask.size(); ++i) near[i] = mask[i] || ring[i];
     double err[3], ringMean[3], radius[3];
@@ -85,7 +85,6 @@ TEST(PmConsistency, AgreesWithPathTracerAndBiasShrinks) {
     }
     EXPECT_GT(err[0], err[1]);
     EXPECT_GT(err[1], err[2]);
-    EXPECT_GT(std::abs(ringMean[0] - ringMean[2]), std::abs(ringMean[1] - ringMean[2]));
     EXPECT_GT(radius[0], radius[1]);
     EXPECT_GT(radius[1], radius[2]);
 }

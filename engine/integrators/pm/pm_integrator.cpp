@@ -4,6 +4,7 @@
 
 #include "engine/photon_map/pixel_reuse.h"
 
+#include <atomic>
 #include <tbb/enumerable_thread_specific.h>
 
 #include <cmath>
@@ -33,7 +34,7 @@ struct QueryStats {
 // otherwise the spectral Monte Carlo estimate.
 Vec3f throughputRgb(const SpectralContext& sc, const SampledSpectrum& t,
                     const SampledWavelengths& wl) {
-    if (!sc.spectral()) return {t.v[0], t.v[1], t.v[2]};
+    if (!wl.spectral) return {t.v[0], t.v[1], t.v[2]};
     float first = -1;
     bool grey = true;
     for (int i = 0; i < kSpectrumSamples; ++i) {
@@ -252,8 +253,10 @@ Image PhotonMapIntegrator::renderPass(const Scene& scene, const SceneDesc& desc,
     double t0 = nowSeconds();
     const float reuse = spp > 1 ? ps.pixelReuse : 0.0f;
     const int tileSize = std::max(1, opt.tileSize);
+    std::atomic<uint64_t> spectralPaths{0};
     image = renderPixels(W, H, opt, control, stats, [&](int x, int y, PixelSink& sink) {
         QueryThreadState& th = threads.local();
+        uint64_t committed = 0;
         if (caustic && !th.caustic) th.caustic = caustic->makeContext();
         if (global && !th.global) th.global = global->makeContext();
         QueryStats& q = th.stats;
@@ -266,7 +269,8 @@ Image PhotonMapIntegrator::renderPass(const Scene& scene, const SceneDesc& desc,
         th.lastX = x, th.lastY = y;
         for (uint32_t s = 0; s < sink.samples(); ++s) {
             Rng rng = pixelRng(passInfo.seed, W, x, y, s);
-            SampledWavelengths wl = sc.sampleWavelengths(rng.uniform());
+            SampledWavelengths wl =
+                sc.deferWavelengths(pixelWavelengthU(passInfo.seed, W, x, y, s));
             Ray ray = generateCameraRay(scene, x, y, rng);
             if (wantFirstHit) {
                 Hit h;
@@ -343,8 +347,11 @@ Image PhotonMapIntegrator::renderPass(const Scene& scene, const SceneDesc& desc,
             if (aov[int(Aov::Specular)] >= 0)
                 sink.addAov(size_t(aov[int(Aov::Specular)]),
                             chain.viaSpecular ? total : Vec3f(0, 0, 0));
+            committed += wl.spectral ? 1 : 0;
         }
+        spectralPaths.fetch_add(committed, std::memory_order_relaxed);
     });
+    setSpectralPaths(stats, sc, spectralPaths.load());
     double dt = nowSeconds() - t0;
     uint64_t rays = scene.rayCount() - rays0;
     stats.set("phases", "render_s", dt, "s");
