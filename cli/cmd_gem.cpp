@@ -11,9 +11,9 @@
 #include "sceneformat/gems/gemcad.h"
 
 #include <cstdio>
-#include <map>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace gpm::cli {
 namespace {
@@ -84,10 +84,9 @@ int runDesign(const GemArgs& a) {
 
 int runGem(const GemArgs& a) {
     if (!a.design.empty()) return runDesign(a);
-    static const std::map<std::string, GemCut> cuts = {
-        {"brilliant", GemCut::Brilliant}, {"emerald", GemCut::Emerald}, {"pear", GemCut::Pear}};
     GemDesc gem;
-    gem.cut = cuts.at(a.cut);
+    for (GemCut c : kAllCuts)
+        if (a.cut == toString(c)) gem.cut = c;
     gem.ratio = a.ratio.value_or(defaultRatio(gem.cut));
     gem.diameter = a.diameter.value_or(1.0f);
     GemProportions& p = gem.proportions;
@@ -126,10 +125,15 @@ void addGemCommand(CLI::App& app, int& exitCode) {
     auto args = std::make_shared<GemArgs>();
     CLI::App* cmd = app.add_subcommand(
         "gem", "Generate a gem cut: print its metrics, write it as PLY/OBJ/OFF/STL (docs/gems.md)");
-    cmd->add_option("--cut", args->cut, "brilliant | emerald | pear")
-        ->check(CLI::IsMember({"brilliant", "emerald", "pear"}))
+    std::vector<std::string> cutNames;
+    for (GemCut c : kAllCuts) cutNames.push_back(toString(c));
+    cmd->add_option("--cut", args->cut,
+                    "brilliant | emerald | pear | oval | marquise | cushion | princess | heart")
+        ->check(CLI::IsMember(cutNames))
         ->capture_default_str();
-    cmd->add_option("--ratio", args->ratio, "length / width (emerald 1.35-1.65, pear 1.45-1.75)");
+    cmd->add_option("--ratio", args->ratio,
+                    "length / width (emerald 1.35-1.65, pear 1.45-1.75, oval 1.3-1.5, marquise "
+                    "1.75-2.25, cushion 1-1.2, princess 1-1.05, heart 0.9-1.1)");
     cmd->add_option("--design", args->design,
                     "a GemCad design (.asc) instead of --cut: its facets, metrics and mesh");
     cmd->add_option("--diameter", args->diameter,

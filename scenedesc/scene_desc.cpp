@@ -79,6 +79,11 @@ const char* toString(GemCut c) {
     case GemCut::Brilliant: return "brilliant";
     case GemCut::Emerald: return "emerald";
     case GemCut::Pear: return "pear";
+    case GemCut::Oval: return "oval";
+    case GemCut::Marquise: return "marquise";
+    case GemCut::Cushion: return "cushion";
+    case GemCut::Princess: return "princess";
+    case GemCut::Heart: return "heart";
     }
     return "?";
 }

@@ -149,7 +149,8 @@ struct MeshData {
 enum class ObjectType { Gem, Mesh, Quad, Sphere, Box };
 const char* toString(ObjectType t);
 
-enum class GemCut { Brilliant, Emerald, Pear };
+// New cuts go at the end: the parser reads a cut name as its index in this order.
+enum class GemCut { Brilliant, Emerald, Pear, Oval, Marquise, Cushion, Princess, Heart };
 const char* toString(GemCut c);
 
 // Gem proportions, as fractions of the girdle diameter (width for fancy cuts) and degrees.
@@ -168,9 +169,9 @@ struct GemProportions {
 struct GemDesc {
     GemCut cut = GemCut::Brilliant;
     float diameter = 1.0f; // girdle width
-    float ratio = 1.0f;    // length / width (emerald, pear)
+    float ratio = 1.0f;    // length / width (the cuts other than the brilliant)
     GemProportions proportions;
-    uint32_t girdleFacets = 0; // 0 = cut default (brilliant, pear: 16 flat segments; emerald: 8)
+    uint32_t girdleFacets = 0; // 0 = the cut's default (16 flat segments; emerald 8, princess 4)
     // A GemCad design (sceneformat/gems/gemcad.h) instead of a generated cut: its path as written
     // and resolved. `diameter` then scales it to that girdle width, or is 0: the file's units.
     std::string design, resolvedDesign;

@@ -18,7 +18,9 @@ namespace gpm::detail {
 namespace {
 
 const std::vector<std::string> kObjectTypes = {"gem", "mesh", "quad", "sphere", "box"};
-const std::vector<std::string> kCuts = {"brilliant", "emerald", "pear"};
+// In GemCut's order (a cut is read as its index here).
+const std::vector<std::string> kCuts = {"brilliant", "emerald", "pear",     "oval",
+                                        "marquise",  "cushion", "princess", "heart"};
 const std::vector<std::string> kCommonKeys = {"id", "type", "material", "transform"};
 const std::vector<std::string> kProportionKeys = {
     "table", "crown_angle", "pavilion_angle", "girdle", "star", "lower_half", "culet", "corner"};

@@ -30,6 +30,18 @@ struct KeyOutline {
 KeyOutline roundOutline(double diameter);
 KeyOutline pearOutline(double width, double ratio);
 
+// The fancy brilliants (fancy_outlines.cpp): length along x, width along z, centred on the
+// origin, culet under the centre. Marquise and heart keep key 0 at the point (+x).
+KeyOutline ovalOutline(double width, double ratio);     // ellipse
+KeyOutline marquiseOutline(double width, double ratio); // two circular arcs, points at ±x
+KeyOutline cushionOutline(double width, double ratio);  // superellipse of kCushionExponent
+KeyOutline heartOutline(double width, double ratio);    // lobes at -x, straight top, point +x
+// The outline of any cut faceted by modifiedBrilliantPlanes (not emerald or princess).
+KeyOutline keyOutlineFor(GemCut cut, double width, double ratio);
+constexpr double kCushionExponent = 3.0; // 2 would be an ellipse, large a rectangle
+constexpr double kHeartLobe = 0.36;      // lobe radius / width
+constexpr double kHeartSide = 2.0;       // radius of the sides from lobe to point / width
+
 // Table, 8 stars, 8 bezels, 16 upper halves, 16 girdle facets, 16 lower halves, 8 mains
 // [+ culet]. Adds to `problems` when the designed points would not fit (star tip above the table).
 std::vector<FacetPlane> modifiedBrilliantPlanes(const KeyOutline& o, const GemDesc& gem,
@@ -38,6 +50,10 @@ std::vector<FacetPlane> modifiedBrilliantPlanes(const KeyOutline& o, const GemDe
 // Step cut: table, 3 crown rows, 8 girdle facets, 3 pavilion rows to a keel, on 8 sides
 // (4 straight, 4 cut corners).
 std::vector<FacetPlane> emeraldPlanes(const GemDesc& gem, std::vector<std::string>& problems);
+
+// Princess: table, 4 bezels, 4 crown corners, 4 girdle sides, and per side a chevron against
+// the girdle and two pairs of chevrons fanned from the corners to a pointed culet.
+std::vector<FacetPlane> princessPlanes(const GemDesc& gem, std::vector<std::string>& problems);
 
 // Emerald row angles (degrees): crown rows from the girdle up, pavilion rows from the girdle
 // down; the middle row has the nominal angle.

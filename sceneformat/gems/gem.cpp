@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <map>
 #include <stdexcept>
 
@@ -26,16 +27,10 @@ void checkRange(std::vector<std::string>& out, const char* key, double v, double
 }
 
 std::vector<gems::FacetPlane> cutPlanes(const GemDesc& gem, std::vector<std::string>& problems) {
-    switch (gem.cut) {
-    case GemCut::Brilliant:
-        return gems::modifiedBrilliantPlanes(gems::roundOutline(gem.diameter), gem, problems);
-    case GemCut::Pear:
-        return gems::modifiedBrilliantPlanes(gems::pearOutline(gem.diameter, gem.ratio), gem,
-                                             problems);
-    case GemCut::Emerald:
-        return gems::emeraldPlanes(gem, problems);
-    }
-    return {};
+    if (gem.cut == GemCut::Emerald) return gems::emeraldPlanes(gem, problems);
+    if (gem.cut == GemCut::Princess) return gems::princessPlanes(gem, problems);
+    return gems::modifiedBrilliantPlanes(gems::keyOutlineFor(gem.cut, gem.diameter, gem.ratio), gem,
+                                         problems);
 }
 
 // Range checks first; only an in-range stone is built and compared with its design.
@@ -67,7 +62,7 @@ std::vector<std::string> build(const GemDesc& gem, MeshData* mesh) {
     checkRange(out, "proportions.lower_half", p.lowerHalf, 0.6, 0.9, "(share of the pavilion)");
     checkRange(out, "proportions.culet", p.culet, 0, 0.05, "(share of the width)");
     checkRange(out, "proportions.corner", p.corner, 0.05, 0.25, "(share of the width)");
-    uint32_t girdleDefault = gem.cut == GemCut::Emerald ? 8 : 16;
+    uint32_t girdleDefault = girdleFacetCount(gem.cut);
     if (gem.girdleFacets != 0 && gem.girdleFacets != girdleDefault) {
         char buf[160];
         std::snprintf(buf, sizeof buf, "girdle_facets: %u is not supported for a %s (only %u)",
@@ -98,33 +93,41 @@ std::vector<std::string> build(const GemDesc& gem, MeshData* mesh) {
 } // namespace
 
 GemProportions defaultProportions(GemCut cut) {
-    GemProportions p; // brilliant and pear: table 56 %, crown 34.5°, pavilion 40.75°
+    GemProportions p; // the brilliants: table 56 %, crown 34.5°, pavilion 40.75°
     if (cut == GemCut::Emerald) p.table = 0.62f;
+    if (cut == GemCut::Princess) { // a wide table and a lower crown (docs/gems.md)
+        p.table = 0.68f;
+        p.crownAngle = 32.0f;
+    }
     return p;
 }
 
+namespace {
+// Default length / width and its range, in GemCut's order (docs/gems.md gives the sources).
+struct CutRatio {
+    float byDefault, lo, hi;
+};
+constexpr CutRatio kCutRatios[] = {{1.0f, 1.0f, 1.0f},   // brilliant: always 1
+                                   {1.5f, 1.35f, 1.65f}, // emerald
+                                   {1.6f, 1.45f, 1.75f}, // pear
+                                   {1.4f, 1.3f, 1.5f},   // oval
+                                   {2.0f, 1.75f, 2.25f}, // marquise
+                                   {1.0f, 1.0f, 1.2f},   // cushion
+                                   {1.0f, 1.0f, 1.05f},  // princess
+                                   {1.0f, 0.9f, 1.1f}};  // heart
+static_assert(std::size(kCutRatios) == std::size(kAllCuts));
+} // namespace
+
 float defaultRatio(GemCut cut) {
-    switch (cut) {
-    case GemCut::Brilliant:
-        return 1.0f;
-    case GemCut::Emerald:
-        return 1.5f;
-    case GemCut::Pear:
-        return 1.6f;
-    }
-    return 1.0f;
+    return kCutRatios[size_t(cut)].byDefault;
 }
 
 std::pair<float, float> ratioRange(GemCut cut) {
-    switch (cut) {
-    case GemCut::Brilliant:
-        return {1.0f, 1.0f};
-    case GemCut::Emerald:
-        return {1.35f, 1.65f};
-    case GemCut::Pear:
-        return {1.45f, 1.75f};
-    }
-    return {1.0f, 1.0f};
+    return {kCutRatios[size_t(cut)].lo, kCutRatios[size_t(cut)].hi};
+}
+
+uint32_t girdleFacetCount(GemCut cut) {
+    return cut == GemCut::Emerald ? 8 : cut == GemCut::Princess ? 4 : 16;
 }
 
 std::vector<std::string> checkGem(const GemDesc& gem) {

@@ -24,6 +24,12 @@ GemProportions defaultProportions(GemCut cut);
 float defaultRatio(GemCut cut);
 // The allowed ratio range of a cut (brilliant: exactly 1).
 std::pair<float, float> ratioRange(GemCut cut);
+// Flat girdle facets of a cut (the only `girdle_facets` accepted besides 0).
+uint32_t girdleFacetCount(GemCut cut);
+// Every cut, in GemCut's order (the scene format's `cut` names, toString).
+inline constexpr GemCut kAllCuts[] = {GemCut::Brilliant, GemCut::Emerald,  GemCut::Pear,
+                                      GemCut::Oval,      GemCut::Marquise, GemCut::Cushion,
+                                      GemCut::Princess,  GemCut::Heart};
 
 // Measured properties of a generated stone, for tests and `gpm gem` output.
 struct GemMetrics {

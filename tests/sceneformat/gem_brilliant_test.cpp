@@ -60,12 +60,7 @@ TEST(GemBrilliant, SweepOfProportionsMatchesTrigonometry) {
                 MeshData m = generateGem(g);
                 expectSound(g, m, describe(g));
                 EXPECT_EQ(countKinds(m), kBrilliantKinds) << describe(g);
-                GemMetrics mt = measureGem(g, m);
-                double crownH = (1 - table) / 2 * std::tan(crown * kDeg);
-                double pavD = std::tan(pav * kDeg) / 2;
-                EXPECT_NEAR(mt.crownHeight, crownH, 1e-5) << describe(g);
-                EXPECT_NEAR(mt.pavilionDepth, pavD, 1e-5) << describe(g);
-                EXPECT_NEAR(mt.totalDepth, crownH + g.proportions.girdle + pavD, 1e-5);
+                expectBrilliantDepths(g, m);
                 ++stones;
             }
     EXPECT_EQ(stones, 7 * 5 * 4);

@@ -22,8 +22,7 @@ bool mentions(const std::vector<std::string>& msgs, const std::string& s) {
 }
 
 TEST(GemCheck, DefaultsOfEveryCutAreValid) {
-    for (GemCut c : {GemCut::Brilliant, GemCut::Emerald, GemCut::Pear})
-        EXPECT_TRUE(checkGem(cut(c)).empty()) << toString(c);
+    for (GemCut c : kAllCuts) EXPECT_TRUE(checkGem(cut(c)).empty()) << toString(c);
 }
 
 TEST(GemCheck, PavilionAngleMessageNamesKeyAndRange) {
@@ -56,7 +55,7 @@ TEST(GemCheck, EveryProportionIsRangeChecked) {
         {"proportions.corner", [](GemProportions& p, float v) { p.corner = v; }, 0.3f},
         {"proportions.table", [](GemProportions& p, float v) { p.table = v; }, NAN},
     };
-    for (GemCut c : {GemCut::Brilliant, GemCut::Emerald, GemCut::Pear})
+    for (GemCut c : kAllCuts)
         for (const Case& k : cases) {
             GemDesc g = cut(c);
             k.set(g.proportions, k.bad);
@@ -100,7 +99,8 @@ TEST(GemCheck, DiameterRatioAndGirdleFacets) {
 // In range one by one, but the star tips would rise above a wide table: the crown would pierce
 // itself. The check says which key to change, and generateGem refuses the stone.
 TEST(GemCheck, StarTooShortForAWideTableDoesNotClose) {
-    for (GemCut c : {GemCut::Brilliant, GemCut::Pear}) {
+    for (GemCut c : {GemCut::Brilliant, GemCut::Pear, GemCut::Oval, GemCut::Marquise,
+                     GemCut::Cushion, GemCut::Heart}) {
         GemDesc g = cut(c);
         g.proportions.table = 0.70f;
         g.proportions.star = 0.3f;
@@ -119,7 +119,7 @@ TEST(GemCheck, StarTooShortForAWideTableDoesNotClose) {
 // check or is refused by checkGem; none is generated broken.
 TEST(GemCheck, ParameterBoxCornersAreSoundOrRefused) {
     int built = 0, refused = 0;
-    for (GemCut c : {GemCut::Brilliant, GemCut::Emerald, GemCut::Pear}) {
+    for (GemCut c : kAllCuts) {
         auto [rlo, rhi] = ratioRange(c);
         for (float r : {rlo, rhi})
             for (float t : {0.45f, 0.70f})
@@ -140,8 +140,9 @@ TEST(GemCheck, ParameterBoxCornersAreSoundOrRefused) {
                                     ++built;
                                 }
     }
-    EXPECT_EQ(built + refused, 3 * 128);
-    EXPECT_EQ(refused, 2 * 32); // table 0.70 with star 0.3, round and pear: nothing else
+    EXPECT_EQ(built + refused, 8 * 128);
+    // Table 0.70 with star 0.3 on the six cuts with stars (all but emerald and princess).
+    EXPECT_EQ(refused, 6 * 32);
 }
 
 // Random stones from the whole parameter box (fixed seed): each is sound, or refused only for
@@ -152,8 +153,8 @@ TEST(GemCheck, RandomProportionsAreSoundOrRefusedForTheStarRule) {
         return float(std::uniform_real_distribution<double>(lo, hi)(rng));
     };
     int refused = 0;
-    for (int i = 0; i < 240; ++i) {
-        GemCut c = GemCut(i % 3);
+    for (int i = 0; i < 480; ++i) {
+        GemCut c = kAllCuts[i % 8];
         GemDesc g = cut(c);
         auto [rlo, rhi] = ratioRange(c);
         g.ratio = c == GemCut::Brilliant ? 1.0f : uni(rlo, rhi);
@@ -167,17 +168,18 @@ TEST(GemCheck, RandomProportionsAreSoundOrRefusedForTheStarRule) {
             ASSERT_EQ(msgs.size(), 1u) << gemtest::describe(g);
             EXPECT_EQ(msgs[0].rfind("proportions.star: ", 0), 0u) << msgs[0];
             EXPECT_NE(c, GemCut::Emerald);
+            EXPECT_NE(c, GemCut::Princess);
             continue;
         }
         MeshData m = generateGem(g);
         gemtest::expectSound(g, m, gemtest::describe(g));
     }
-    EXPECT_LT(refused, 240 / 5);
+    EXPECT_LT(refused, 480 / 5);
 }
 
 // Tolerances scale with the stone: a 1 mm and a 1 km stone are built alike.
 TEST(GemCheck, TinyAndHugeStonesAreSound) {
-    for (GemCut c : {GemCut::Brilliant, GemCut::Emerald, GemCut::Pear})
+    for (GemCut c : kAllCuts)
         for (float d : {1e-3f, 1e3f}) {
             GemDesc g = cut(c);
             g.diameter = d;

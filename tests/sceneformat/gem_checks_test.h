@@ -250,9 +250,9 @@ inline void expectSound(const GemDesc& g, const MeshData& m, const std::string& 
     EXPECT_TRUE(isOutward(m));
     EXPECT_TRUE(isFlat(m, 1e-6 * g.diameter));
     EXPECT_TRUE(isConvex(m, 1e-6 * g.diameter));
-    // Pointed culets and step cuts: no triangle under 1°. A culet puts a tiny edge on each
-    // main, so there only the facet-relative bound holds.
-    if (g.proportions.culet == 0 || g.cut == GemCut::Emerald) {
+    // Pointed culets and step cuts (the princess is always pointed): no triangle under 1°. A
+    // culet puts a tiny edge on each main, so there only the facet-relative bound holds.
+    if (g.proportions.culet == 0 || g.cut == GemCut::Emerald || g.cut == GemCut::Princess) {
         EXPECT_GT(minAngleDegrees(m), 1.0);
     }
     EXPECT_TRUE(noAvoidableSlivers(m));
@@ -269,5 +269,17 @@ inline std::string describe(const GemDesc& g) {
 }
 
 inline constexpr double kDeg = M_PI / 180;
+
+// Crown height (1 - t)/2·tan c, pavilion depth tan p / 2 and total depth (/ width): bezels at the
+// crown angle and mains at the pavilion angle where the outline is widest.
+inline void expectBrilliantDepths(const GemDesc& g, const MeshData& m) {
+    GemMetrics mt = measureGem(g, m);
+    const GemProportions& p = g.proportions;
+    double crownH = (1 - p.table) / 2 * std::tan(p.crownAngle * kDeg);
+    double pavD = std::tan(p.pavilionAngle * kDeg) / 2;
+    EXPECT_NEAR(mt.crownHeight, crownH, 1e-5) << describe(g);
+    EXPECT_NEAR(mt.pavilionDepth, pavD, 1e-5) << describe(g);
+    EXPECT_NEAR(mt.totalDepth, crownH + p.girdle + pavD, 1e-5) << describe(g);
+}
 
 } // namespace gpm::gemtest

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <string>
 #include <sys/wait.h>
+#include <utility>
 
 namespace gpm {
 namespace {
@@ -73,6 +74,23 @@ TEST(GemCli, BadParametersExitWithStatus2AndTheMessage) {
     EXPECT_NE(e.out.find("ratio: 2 is outside 1.35..1.65"), std::string::npos) << e.out;
     CliRun u = runGpm("--cut octagon");
     EXPECT_NE(u.status, 0);
+}
+
+TEST(GemCli, EveryFancyCutByName) {
+    const std::pair<const char*, const char*> cuts[] = {
+        {"oval", "oval, width 1, length/width 1.4: 73 facets"},
+        {"marquise", "marquise, width 1, length/width 2: 73 facets"},
+        {"cushion", "cushion, width 1, length/width 1: 73 facets"},
+        {"princess", "princess, width 1, length/width 1: 33 facets"},
+        {"heart", "heart, width 1, length/width 1: 73 facets"}};
+    for (auto [cut, line] : cuts) {
+        CliRun r = runGpm(std::string("--cut ") + cut);
+        EXPECT_EQ(r.status, 0) << r.out;
+        EXPECT_NE(r.out.find(line), std::string::npos) << r.out;
+    }
+    CliRun m = runGpm("--cut marquise --ratio 1.5");
+    EXPECT_EQ(m.status, 2);
+    EXPECT_NE(m.out.find("ratio: 1.5 is outside 1.75..2.25"), std::string::npos) << m.out;
 }
 
 TEST(GemCli, TolkowskyFigures) {

@@ -42,13 +42,8 @@ TEST(GemPear, SweepKeepsTheDesign) {
                     MeshData m = generateGem(g);
                     expectSound(g, m, describe(g));
                     EXPECT_EQ(countKinds(m), kPearKinds) << describe(g);
-                    GemMetrics mt = measureGem(g, m);
                     // The sides of the round end carry the crown and pavilion angles.
-                    double crownH = (1 - table) / 2 * std::tan(crown * kDeg);
-                    double pavD = std::tan(pav * kDeg) / 2;
-                    EXPECT_NEAR(mt.crownHeight, crownH, 1e-5) << describe(g);
-                    EXPECT_NEAR(mt.pavilionDepth, pavD, 1e-5) << describe(g);
-                    EXPECT_NEAR(mt.totalDepth, crownH + g.proportions.girdle + pavD, 1e-5);
+                    expectBrilliantDepths(g, m);
                     Box b = bounds(m);
                     EXPECT_NEAR(b.hi.x - b.lo.x, ratio, 1e-5); // length along x
                     EXPECT_NEAR(b.hi.x + b.lo.x, 0, 1e-5);     // centred
