@@ -9,7 +9,7 @@ render:
   spp: 16
   max_depth: 12
   photons: {caustic: 200000, global: 20000, nearest: 50}
-camera: {from: [0, 2.2, 2.2], to: [0, 0.2, 0], up: [0, 1, 0], fov: 33}  # room for the 1.28-long pear
+camera: {from: [0, 2.2, 2.2], to: [0, 0.2, 0], up: [0, 1, 0], fov: 33}  # room for the 1.6-long marquise
 materials:
   floor: {type: matte, color: 0.8}
   diamond: {type: dielectric, ior: diamond}
@@ -20,5 +20,5 @@ lights:
   - {type: environment, color: 0.1}
 objects:
   - {id: floor, type: quad, material: floor, vertices: [[-2.5, 0, -3], [-2.5, 0, 2.5], [2.5, 0, 2.5], [2.5, 0, -3]]}
-  # Table up, lifted by the deepest of the three cuts (the emerald) so none sinks into the floor.
+  # Table up, lifted by the deepest of the cuts (the emerald) so none sinks into the floor.
   - {id: stone, type: gem, cut: brilliant, diameter: 0.8, material: diamond, transform: [{translate: [0, 0.3578, 0]}]}

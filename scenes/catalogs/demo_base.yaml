@@ -9,7 +9,7 @@ render:
   spp: 16
   max_depth: 12
   photons: {caustic: 100000, global: 20000, nearest: 50}
-camera: {from: [0, 2.2, 2.2], to: [0, 0.2, 0], up: [0, 1, 0], fov: 33}  # room for the 1.28-long pear
+camera: {from: [0, 2.2, 2.2], to: [0, 0.2, 0], up: [0, 1, 0], fov: 33}  # room for the 1.6-long marquise
 materials:
   floor: {type: matte, color: 0.8}
   diamond: {type: dielectric, ior: diamond}
@@ -22,6 +22,6 @@ objects:
   # A table top just larger than the view: the environment light emits photons from a disk
   # covering the scene, so a huge floor would waste them.
   - {id: floor, type: quad, material: floor, vertices: [[-2.5, 0, -3], [-2.5, 0, 2.5], [2.5, 0, 2.5], [2.5, 0, -3]]}
-  # Table up; lifted by the deepest of the three cuts (the emerald, 0.357) so none sinks into
-  # the floor (the brilliant and pear float 5 mm).
+  # Table up; lifted by the deepest of the cuts (the emerald, 0.357) so none sinks into the
+  # floor (the others float 5 mm).
   - {id: stone, type: gem, cut: brilliant, diameter: 0.8, material: diamond, transform: [{translate: [0, 0.3578, 0]}]}

@@ -175,7 +175,7 @@ TEST(ValidateCli, ExitStatusAndOutput) {
     EXPECT_EQ(run(src + "/scenes/glass_sphere.yaml " + src + "/scenes/catalogs/demo.yaml", out), 0)
         << out;
     EXPECT_NE(out.find("glass_sphere.yaml: OK"), std::string::npos) << out;
-    EXPECT_NE(out.find("demo.yaml: OK (6 items)"), std::string::npos) << out;
+    EXPECT_NE(out.find("demo.yaml: OK (8 items)"), std::string::npos) << out;
     EXPECT_EQ(run(data + "/bad_scenes/multiple_errors.yaml " + src + "/scenes/emerald.yaml", out),
               2);
     EXPECT_NE(out.find("multiple_errors.yaml:4:10: render.width: -5 is out of range"),

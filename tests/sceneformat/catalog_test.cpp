@@ -1,6 +1,7 @@
 // Catalogs: expansion of matrix × set overrides into validated items, item names, errors located
 // at the override that caused them.
 #include "scene_test_util.h"
+#include "sceneformat/gems/gem.h"
 
 #include <cstring>
 #include <filesystem>
@@ -32,34 +33,45 @@ CatalogParseResult parseCat(const TempDir& t, const std::string& text) {
 
 } // namespace
 
-TEST(Catalog, DemoCatalogExpandsToSixValidatedItems) {
+TEST(Catalog, DemoCatalogExpandsToEightValidatedItems) {
     std::string path = std::string(GPM_SOURCE_DIR) + "/scenes/catalogs/demo.yaml";
     EXPECT_TRUE(isCatalogFile(path));
     EXPECT_FALSE(isCatalogFile(std::string(GPM_SOURCE_DIR) + "/scenes/brilliant.yaml"));
     CatalogParseResult r = parseCatalogFile(path);
     for (auto& e : r.errors) ADD_FAILURE() << e.format();
-    ASSERT_EQ(r.items.size(), 6u);
+    ASSERT_EQ(r.items.size(), 8u);
     EXPECT_EQ(r.name, "cut-study");
     EXPECT_EQ(r.items[0].name, "brilliant-diamond");
-    EXPECT_EQ(r.items[1].name, "brilliant-cubic_zirconia");
-    EXPECT_EQ(r.items[5].name, "pear-cubic_zirconia");
-    EXPECT_EQ(r.items[5].matrix, (std::vector<std::pair<std::string, std::string>>{
-                                     {"stone.cut", "pear"}, {"stone.material", "cubic_zirconia"}}));
-    EXPECT_EQ(r.items[5].overrides.size(), 3u); // render.spp from `set` too
-    for (const CatalogItem& item : r.items) {
+    EXPECT_EQ(r.items[7].name, "heart-diamond");
+    EXPECT_EQ(r.items[7].matrix, (std::vector<std::pair<std::string, std::string>>{
+                                     {"stone.cut", "heart"}, {"stone.material", "diamond"}}));
+    EXPECT_EQ(r.items[7].overrides.size(), 3u); // render.spp from `set` too
+    for (size_t i = 0; i < r.items.size(); ++i) {
+        const CatalogItem& item = r.items[i];
         EXPECT_EQ(item.scene.render.width, 320u);
         EXPECT_EQ(item.scene.render.spp, 16u);
         EXPECT_EQ(item.scene.name, item.name);
         ASSERT_EQ(item.scene.objects.size(), 2u);
         EXPECT_NE(item.scene.objects[1].mesh, nullptr);
+        EXPECT_EQ(item.scene.objects[1].gem.cut, kAllCuts[i]); // every cut, in GemCut's order
     }
-    EXPECT_EQ(r.items[2].scene.objects[1].gem.cut, GemCut::Emerald);
-    // Identical meshes are shared between items; different cuts are not.
-    EXPECT_EQ(r.items[0].scene.objects[0].mesh, r.items[5].scene.objects[0].mesh);
-    EXPECT_EQ(r.items[0].scene.objects[1].mesh, r.items[1].scene.objects[1].mesh);
+    // The floor is shared between items; different cuts are not.
+    EXPECT_EQ(r.items[0].scene.objects[0].mesh, r.items[7].scene.objects[0].mesh);
     EXPECT_NE(r.items[0].scene.objects[1].mesh, r.items[2].scene.objects[1].mesh);
-    EXPECT_EQ(r.items[3].scene.objects[1].material, "cubic_zirconia");
-    EXPECT_EQ(r.items[3].scene.objects[1].materialIndex, 2u);
+}
+
+// cuts.yaml: every cut in three materials; the same cut's mesh is shared across materials.
+TEST(Catalog, CutsCatalogSharesACutsMeshAcrossMaterials) {
+    CatalogParseResult r =
+        parseCatalogFile(std::string(GPM_SOURCE_DIR) + "/scenes/catalogs/cuts.yaml");
+    for (auto& e : r.errors) ADD_FAILURE() << e.format();
+    ASSERT_EQ(r.items.size(), 24u);
+    EXPECT_EQ(r.items[1].name, "brilliant-cubic_zirconia");
+    EXPECT_EQ(r.items[23].name, "heart-sapphire");
+    EXPECT_EQ(r.items[0].scene.objects[1].mesh, r.items[1].scene.objects[1].mesh);
+    EXPECT_NE(r.items[0].scene.objects[1].mesh, r.items[3].scene.objects[1].mesh);
+    EXPECT_EQ(r.items[4].scene.objects[1].material, "cubic_zirconia");
+    EXPECT_EQ(r.items[4].scene.objects[1].materialIndex, 2u);
 }
 
 TEST(Catalog, SetRenderCameraAndMaterialOverrides) {

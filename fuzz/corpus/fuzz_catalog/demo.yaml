@@ -3,6 +3,6 @@
 catalog: cut-study
 base: demo_base.yaml
 matrix:
-  stone.cut: [brilliant, emerald, pear]
+  stone.cut: [brilliant, emerald, pear, oval, marquise, cushion, princess, heart]
   stone.material: [diamond, cubic_zirconia]
 set: {render.spp: 16}
