@@ -1,5 +1,6 @@
 // GemCad designs (sceneformat/gems/gemcad.h): the reader's syntax and errors, and the stones
 // designs describe, against hand-checked solids and the built-in brilliant.
+#include "core/files.h"
 #include "scenedesc/printer.h"
 #include "sceneformat/gems/cuts.h"
 #include "sceneformat/gems/gemcad.h"
@@ -7,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <string>
@@ -125,6 +127,29 @@ TEST(GemCad, BrilliantWrittenAsADesignIsTheGenerator) {
     const double v = measureGem(gem, generated).volume;
     EXPECT_NEAR(measureDesign(d, fromDesign).volume, v, 1e-6 * v);
     EXPECT_TRUE(gemtest::isClosed(fromDesign));
+}
+
+// The example design in scenes/designs: a sound 57-facet round whose facets meet in points.
+TEST(GemCad, ExampleRoundDesignIsASoundBrilliant) {
+    std::string text;
+    ASSERT_TRUE(readFile(std::string(GPM_SOURCE_DIR) + "/scenes/designs/gpm_round.asc", text));
+    GemCadDesign d = parseDesignOk(text);
+    MeshData mesh;
+    ASSERT_TRUE(buildDesign(d, 1.0, mesh).empty());
+    GemDesc g; // the shared checks read the width and that the culet is pointed
+    gemtest::expectSound(g, mesh, "gpm_round.asc");
+    EXPECT_EQ(mesh.facetCount, 57u);
+    EXPECT_EQ(mesh.positions.size(), 65u); // 10-digit distances: 4-facet corners merge
+    DesignMetrics m = measureDesign(d, mesh);
+    EXPECT_EQ(m.facetsByTier,
+              (std::vector<std::pair<std::string, int>>{
+                  {"P1", 8}, {"P2", 8}, {"G", 16}, {"C1", 8}, {"C2", 8}, {"C3", 8}, {"T", 1}}));
+    EXPECT_NEAR(m.width, 1.0, 1e-6);
+    EXPECT_NEAR(m.length, m.width, 1e-6);
+    // Mains at 41° through the girdle's bottom edge: tan 41° / 2 below it.
+    EXPECT_NEAR(m.pavilionDepth, std::tan(41 * gemtest::kDeg) / 2, 1e-6);
+    ASSERT_TRUE(d.ior.has_value());
+    EXPECT_DOUBLE_EQ(*d.ior, 2.42);
 }
 
 TEST(GemCad, BadDesignsSayWhatAndWhere) {
