@@ -14,7 +14,7 @@ namespace fancy_outline {
 struct CurvePoint {
     Vec3d p, n; // outline point and outward unit normal (y = 0)
 };
-// A smooth convex piece of outline, counter-clockwise seen from above the table, on t in [0, 1].
+// A smooth convex piece of outline, running the way the keys do (from +x towards +z), t in [0, 1].
 using Curve = std::function<CurvePoint(double)>;
 
 Vec3d flat(double x, double z) {
@@ -61,7 +61,8 @@ CurvePoint mirrorZ(const CurvePoint& k) {
     return {flat(k.p.x, -k.p.z), flat(k.n.x, -k.n.z)};
 }
 
-KeyOutline assemble(const std::array<CurvePoint, 9>& half) {
+// Keys 0-8 from +x round to -x; the culet under the centre, the pavilion depth set by the width.
+KeyOutline assemble(const std::array<CurvePoint, 9>& half, double width) {
     KeyOutline o;
     for (int j = 0; j <= 8; ++j) {
         o.point[j] = half[j].p;
@@ -74,6 +75,7 @@ KeyOutline assemble(const std::array<CurvePoint, 9>& half) {
     }
     o.insetScale.fill(1.0);
     o.culet = {0, 0, 0};
+    o.halfWidth = width / 2;
     return o;
 }
 
@@ -86,9 +88,7 @@ KeyOutline quarterSymmetric(const CurvePoint& k0, const CurvePoint& k4, const Cu
     std::vector<CurvePoint> mid = balancedKeys(quarter, 3);
     for (int j = 1; j <= 3; ++j) half[j] = mid[j - 1];
     for (int j = 0; j < 4; ++j) half[8 - j] = mirrorX(half[j]);
-    KeyOutline o = assemble(half);
-    o.halfWidth = width / 2;
-    return o;
+    return assemble(half, width);
 }
 
 // At a point the table corner goes this many times the crown inset in from the girdle, along
@@ -174,9 +174,8 @@ KeyOutline heartOutline(double width, double ratio) {
         half[j] = front[j - 1];
         half[4 + j] = back[j - 1];
     }
-    KeyOutline o = assemble(half);
+    KeyOutline o = assemble(half, width);
     o.insetScale[0] = pointInsetScale(M_PI / 2 - aP);
-    o.halfWidth = width / 2;
     return o;
 }
 

@@ -153,8 +153,7 @@ TEST_P(GemEdgeRays, RaysThroughEveryVertexAndEdgeNeverLeak) {
     raysThroughVerticesAndEdges(GetParam(), false);
 }
 
-INSTANTIATE_TEST_SUITE_P(Cuts, GemEdgeRays,
-                         ::testing::Values(GemCut::Brilliant, GemCut::Emerald, GemCut::Pear),
+INSTANTIATE_TEST_SUITE_P(Cuts, GemEdgeRays, ::testing::ValuesIn(kAllCuts),
                          [](const auto& info) { return std::string(toString(info.param)); });
 
 } // namespace
@@ -168,6 +167,11 @@ TEST(GemEdgeRaysSpawned, BrilliantAndEmeraldNeverReEnter) {
 // of the facet hit would lie outside the neighbouring facet and the ray would "enter" twice.
 TEST(GemEdgeRaysSpawned, PearTipSpawnedRayDoesNotReEnter) {
     raysThroughVerticesAndEdges(GemCut::Pear, true);
+}
+// The other points and sharp corners: the marquise's and heart's points, the princess's corners.
+TEST(GemEdgeRaysSpawned, FancyPointsAndCornersDoNotReEnter) {
+    for (GemCut c : {GemCut::Marquise, GemCut::Heart, GemCut::Princess})
+        raysThroughVerticesAndEdges(c, true);
 }
 
 namespace {
