@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
     gpm::cli::addStoreCommand(app, exitCode);
     gpm::cli::addStudyCommand(app, exitCode);
     gpm::cli::addReproduceCommand(app, exitCode);
+    gpm::cli::addCompareCommand(app, exitCode);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

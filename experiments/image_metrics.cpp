@@ -54,6 +54,30 @@ double relativeMse(const Image& a, const Image& ref, const Mask* mask, double ep
                     [eps](double x, double r) { return (x - r) * (x - r) / (r * r + eps); });
 }
 
+ColourError colourError(const Image& a, const Image& ref, const Mask* mask) {
+    ColourError e;
+    double rgb = 0, lum = 0, chroma = 0;
+    Vec3d sumA(0, 0, 0), sumRef(0, 0, 0);
+    size_t n = 0;
+    for (size_t i = 0; i < a.pixels.size() && i < ref.pixels.size(); ++i) {
+        if (!selected(mask, i)) continue;
+        Vec3d d = Vec3d(a.pixels[i]) - Vec3d(ref.pixels[i]);
+        double y = 0.2126 * d.x + 0.7152 * d.y + 0.0722 * d.z;
+        rgb += (d.x * d.x + d.y * d.y + d.z * d.z) / 3;
+        lum += y * y;
+        chroma += ((d.x - y) * (d.x - y) + (d.y - y) * (d.y - y) + (d.z - y) * (d.z - y)) / 3;
+        sumA += Vec3d(a.pixels[i]);
+        sumRef += Vec3d(ref.pixels[i]);
+        ++n;
+    }
+    if (n == 0) return e;
+    e.rgb = std::sqrt(rgb / double(n));
+    e.luminance = std::sqrt(lum / double(n));
+    e.chroma = std::sqrt(chroma / double(n));
+    for (int k = 0; k < 3; ++k) e.meanRatio[k] = sumRef[k] != 0 ? sumA[k] / sumRef[k] : 0;
+    return e;
+}
+
 double meanLuminance(const Image& a, const Mask* mask) {
     double sum = 0;
     size_t n = 0;

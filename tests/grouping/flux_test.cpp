@@ -371,7 +371,7 @@ TEST(CausticFlux, ExactShareOfAWholeBoundaryMatchesBruteForce) {
         const float r2 = 1.1f * reach * reach;
         for (KernelKind k : {KernelKind::Box, KernelKind::Epanechnikov, KernelKind::Silverman}) {
             const float exact = gm.groupCoverage(g, p, grp.normal, r2, k, -1, true);
-            const int R = 300;
+            const int R = 600; // 300 left a 1.4 % quadrature error on small polygons
             const double h = 2.0 * reach / R;
             double brute = 0;
             for (int j = 0; j < R; ++j)
