@@ -30,8 +30,7 @@ uint64_t estimateMemoryBytes(const SceneDesc& s) {
     // Adaptive passes (engine/progressive/adaptive_sampler.h): per pixel the sampler's count and
     // moments, the plan with its squares, the weighted sums' cross terms and counts, the
     // "samples" layer.
-    const bool open = s.render.timeLimit > 0 || s.render.targetError > 0;
-    if (s.render.adaptive.value_or(open) && (s.render.passes > 1))
+    if (s.render.wantsAdaptive() && s.render.passes > 1)
         bytes += pixels * (sizeof(uint64_t) + 2 * sizeof(Vec3d) + sizeof(uint32_t) + sizeof(Vec3d) +
                            2 * 3 * sizeof(double) + 2 * sizeof(double) + sizeof(uint32_t) +
                            2 * sizeof(Vec3f));

@@ -176,8 +176,7 @@ void completeStats(RenderResult& r, double t0, int threads) {
 // Whether camera samples follow the error (render.adaptive; unset: for time_limit and
 // target_error renders), and the stats' word on it.
 bool decideAdaptive(const SceneDesc& d, const PassBudget& budget, RenderStats& stats) {
-    const bool open = budget.timeLimit > 0 || budget.targetError > 0;
-    const bool want = d.render.adaptive.value_or(open);
+    const bool want = d.render.wantsAdaptive();
     if (want && budget.passes < 2) {
         stats.effect("adaptive_sampling", false, "one pass: nothing to adapt to");
         return false;

@@ -75,6 +75,8 @@ struct RenderSettings {
     // Adaptive sampling (engine/progressive/adaptive_sampler.h): camera samples go where the
     // error is after a few uniform passes. Unset: on for time_limit and target_error renders.
     std::optional<bool> adaptive;
+    // The one place the default is decided (the renderer and the memory estimate both ask).
+    bool wantsAdaptive() const { return adaptive.value_or(timeLimit > 0 || targetError > 0); }
     SpectralMode spectral = SpectralMode::Auto;
     PhotonSettings photons;
     GroupingSettings grouping;
