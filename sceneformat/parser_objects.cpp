@@ -487,13 +487,28 @@ void resolveDesignIors(const YAML::Node& root, Reader& rd, SceneDesc& s) {
         MaterialDesc& m = s.materials[mi];
         if (m.ior.preset != kDesignIor) continue;
         const GemDesc* from = nullptr;
-        for (const ObjectDesc& o : s.objects)
-            if (o.type == ObjectType::Gem && o.materialIndex == mi && !o.gem.design.empty() &&
-                o.gem.designIor && (!from || from->designIor == o.gem.designIor))
+        const GemDesc* other = nullptr; // a second design of another index or dispersion
+        for (const ObjectDesc& o : s.objects) {
+            if (o.type != ObjectType::Gem || o.materialIndex != mi || o.gem.design.empty() ||
+                !o.gem.designIor)
+                continue;
+            if (!from)
                 from = &o.gem;
+            else if (from->designIor != o.gem.designIor ||
+                     from->designDispersion != o.gem.designDispersion)
+                other = &o.gem;
+        }
         const YAML::Node at =
             Reader::get(Reader::get(Reader::get(root, "materials"), m.name), "ior");
         const std::string path = "materials." + m.name + ".ior";
+        if (other) {
+            rd.error(
+                at, path,
+                "ior: design, but the designs made of this material disagree: " + from->design +
+                    " gives " + fmtNum(*from->designIor) + ", " + other->design + " gives " +
+                    fmtNum(*other->designIor) + " (give each its own material)");
+            continue;
+        }
         if (!from) {
             rd.error(at, path,
                      "ior: design, but no gem with a GemCad design that gives an index (its \"I\" "

@@ -254,6 +254,14 @@ TEST(GemCadScene, IorDesignTakesTheFilesIndexAndDispersion) {
     ASSERT_EQ(errs.size(), 1u);
     EXPECT_EQ(errs[0].path, "materials.stone.ior");
     EXPECT_EQ(errs[0].line, 4);
+    // Two designs of different indices in one material: refused, not the first one's index.
+    errs =
+        test::parseErrors(scene("designs/box.asc") +
+                          "  - {type: gem, material: stone, design: designs/box_dispersive.asc}\n");
+    ASSERT_EQ(errs.size(), 1u);
+    EXPECT_EQ(errs[0].path, "materials.stone.ior");
+    EXPECT_NE(errs[0].message.find("disagree: designs/box.asc gives 1.54"), std::string::npos)
+        << errs[0].message;
 }
 
 } // namespace
