@@ -1,5 +1,5 @@
 // `gpm compare IMAGE.exr... --reference REF.exr [--scene SCENE.yaml]`: each image's error against
-// a reference, split into brightness (luminance) and colour (chroma), over the whole image and,
+// a reference, its brightness (luminance) and colour (chroma) parts, over the whole image and,
 // given the scene, over its stones, the caustic on the floor and the plain floor; with each
 // channel's mean against the reference's (a colour shift shows there, noise does not).
 #include "cli/commands.h"

@@ -65,7 +65,8 @@ ColourError colourError(const Image& a, const Image& ref, const Mask* mask) {
         double y = 0.2126 * d.x + 0.7152 * d.y + 0.0722 * d.z;
         rgb += (d.x * d.x + d.y * d.y + d.z * d.z) / 3;
         lum += y * y;
-        chroma += ((d.x - y) * (d.x - y) + (d.y - y) * (d.y - y) + (d.z - y) * (d.z - y)) / 3;
+        const double g = (d.x + d.y + d.z) / 3; // the error's grey part
+        chroma += ((d.x - g) * (d.x - g) + (d.y - g) * (d.y - g) + (d.z - g) * (d.z - g)) / 3;
         sumA += Vec3d(a.pixels[i]);
         sumRef += Vec3d(ref.pixels[i]);
         ++n;

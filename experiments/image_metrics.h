@@ -24,9 +24,10 @@ double rmse(const Image& a, const Image& ref, const Mask* mask = nullptr);
 double clampedRmse(const Image& a, const Image& ref, const Mask* mask = nullptr);
 // Relative MSE: mean of (a - ref)² / (ref² + eps) over channels (and the mask).
 double relativeMse(const Image& a, const Image& ref, const Mask* mask = nullptr, double eps = 1e-2);
-// The error against a reference split into brightness and colour: per pixel d = a − ref, its
-// luminance part Y(d) and its chroma part d − Y(d)·(1, 1, 1) (what colour noise adds; zero for a
-// grey error). Root mean squares over the mask's pixels (rgb and chroma over their channels).
+// The error against a reference in brightness and colour: per pixel d = a − ref, its luminance
+// Y(d), and its chroma d − mean(d)·(1, 1, 1), the part no grey error has (what colour noise
+// adds; orthogonal to grey, so chroma² ≤ rgb²). Root mean squares over the mask's pixels (rgb
+// and chroma over their channels).
 struct ColourError {
     double rgb = 0, luminance = 0, chroma = 0;
     Vec3d meanRatio{0, 0, 0}; // each channel's mean over the mask / the reference's
