@@ -271,3 +271,25 @@ TEST(EdgeNormalWidth, HotPixelsAreNotEdges) {
                 "%.3f)\n",
                 w->median, w->stdError, w->edges, expect);
 }
+
+TEST(ImageMetrics, ColourErrorSplitsGreyFromChroma) {
+    Image ref = constant(4, 4, 0.5f);
+    Image grey = constant(4, 4, 0.6f);
+    ColourError g = colourError(grey, ref);
+    EXPECT_NEAR(g.rgb, 0.1, 1e-6);
+    EXPECT_NEAR(g.luminance, 0.1, 1e-6); // Rec.709 weights sum to 1
+    EXPECT_NEAR(g.chroma, 0.0, 1e-7) << "a grey error has no colour";
+    EXPECT_NEAR(g.meanRatio.y, 1.2, 1e-6);
+    // A pure colour error d = (+0.1, −0.1, 0): mean 0, so it is all chroma; Y(d) = −0.0503.
+    Image red = ref;
+    for (auto& p : red.pixels) p = Vec3f(0.6f, 0.4f, 0.5f);
+    ColourError c = colourError(red, ref);
+    EXPECT_NEAR(c.rgb, std::sqrt(0.02 / 3), 1e-6);
+    EXPECT_NEAR(c.chroma, c.rgb, 1e-6);
+    EXPECT_NEAR(c.luminance, 0.1 * (0.7152 - 0.2126), 1e-6);
+    // Over a mask: only its pixels count.
+    Mask m{4, 4, std::vector<uint8_t>(16, 0)};
+    m.inside[5] = 1;
+    red.pixels[5] = Vec3f(0.5f, 0.5f, 0.5f);
+    EXPECT_EQ(colourError(red, ref, &m).rgb, 0.0);
+}
