@@ -11,6 +11,9 @@ inline constexpr const char* kExrFile = "render.exr";
 inline constexpr const char* kPreviewFile = "render.png";
 inline constexpr const char* kStatsJsonFile = "render.stats.json";
 inline constexpr const char* kStatsMdFile = "render.stats.md";
+// Renders in passes: the estimated error over time; adaptive renders: where the samples went.
+inline constexpr const char* kErrorPlotFile = "render.error.png";
+inline constexpr const char* kSampleMapFile = "render.samples.png";
 inline constexpr const char* kLogFile = "job.log";
 inline constexpr const char* kInputDir = "input";
 

@@ -316,7 +316,8 @@ void JobQueue::runJob(Job job) {
         // host) reads them there.
         auto publish = [&] {
             if (m_store.filesAreLocal()) return;
-            for (const char* f : {kExrFile, kPreviewFile, kStatsJsonFile, kStatsMdFile}) {
+            for (const char* f : {kExrFile, kPreviewFile, kStatsJsonFile, kStatsMdFile,
+                                  kErrorPlotFile, kSampleMapFile}) {
                 std::string data;
                 if (readFile((fs::path(dir) / f).string(), data))
                     m_store.putArtifact("jobs/" + job.id + "/" + f, data);

@@ -219,6 +219,17 @@ void ApiServer::Impl::registerRoutes() {
         [this](const httplib::Request& q, httplib::Response& r) {
             getArtifact(q, r, jobs::kPreviewFile, "image/png");
         });
+    add("GET", "/v1/jobs/{id}/error.png", rx("/v1/jobs/", "/error\\.png"),
+        [this](const httplib::Request& q, httplib::Response& r) {
+            getArtifact(q, r, jobs::kErrorPlotFile, "image/png",
+                        "a render in one pass has no error estimate (render.passes, time_limit "
+                        "or target_error make passes)");
+        });
+    add("GET", "/v1/jobs/{id}/samples.png", rx("/v1/jobs/", "/samples\\.png"),
+        [this](const httplib::Request& q, httplib::Response& r) {
+            getArtifact(q, r, jobs::kSampleMapFile, "image/png",
+                        "only adaptive renders have a sample map (render.adaptive)");
+        });
     add("GET", "/v1/jobs/{id}/stats", rx("/v1/jobs/", "/stats"),
         [this](const httplib::Request& q, httplib::Response& r) { getStats(q, r); });
     add("GET", "/v1/jobs/{id}/log", rx("/v1/jobs/", "/log"),

@@ -120,7 +120,7 @@ void ApiServer::Impl::getJob(const httplib::Request& req, httplib::Response& res
 }
 
 void ApiServer::Impl::getArtifact(const httplib::Request& req, httplib::Response& res,
-                                  const char* file, const char* type) {
+                                  const char* file, const char* type, const char* whyMissing) {
     auto job = jobFromPath(req, res);
     if (!job) return;
     // A running progressive render has its passes so far (replaced atomically as they finish).
@@ -128,7 +128,7 @@ void ApiServer::Impl::getArtifact(const httplib::Request& req, httplib::Response
     if ((job->state == JobState::Succeeded || partial) && sendArtifact(res, job->id, file, type))
         return;
     std::string why = job->state == JobState::Succeeded
-                          ? "its output file is missing"
+                          ? (whyMissing ? whyMissing : "its output file is missing")
                           : std::string("it is ") + jobs::toString(job->state) +
                                 (partial ? " and has finished no pass yet" : "") +
                                 (job->error.empty() ? "" : " (" + job->error + ")");

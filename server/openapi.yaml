@@ -234,6 +234,24 @@ paths:
       responses:
         "200": {description: PNG, content: {image/png: {}}}
         "404": {$ref: "#/components/responses/NotFound"}
+  /v1/jobs/{id}/error.png:
+    get:
+      summary: >
+        A render in passes: its estimated error against time (while it runs: the passes so far).
+        404 with the reason for a one-pass render.
+      parameters: [{$ref: "#/components/parameters/JobId"}]
+      responses:
+        "200": {description: PNG, content: {image/png: {}}}
+        "404": {$ref: "#/components/responses/NotFound"}
+  /v1/jobs/{id}/samples.png:
+    get:
+      summary: >
+        An adaptive render: where its camera samples went (log-scale heat map). 404 with the
+        reason for a uniform render.
+      parameters: [{$ref: "#/components/parameters/JobId"}]
+      responses:
+        "200": {description: PNG, content: {image/png: {}}}
+        "404": {$ref: "#/components/responses/NotFound"}
   /v1/jobs/{id}/stats:
     get:
       summary: >

@@ -56,8 +56,10 @@ struct ApiServer::Impl {
     void submitCatalog(const httplib::Request& req, httplib::Response& res);
     void listJobs(const httplib::Request& req, httplib::Response& res);
     void getJob(const httplib::Request& req, httplib::Response& res);
+    // whyMissing: what a 404 says when the job succeeded without this output (not every render
+    // makes every file).
     void getArtifact(const httplib::Request& req, httplib::Response& res, const char* file,
-                     const char* type);
+                     const char* type, const char* whyMissing = nullptr);
     void getStats(const httplib::Request& req, httplib::Response& res);
     void getLog(const httplib::Request& req, httplib::Response& res);
     void cancelJob(const httplib::Request& req, httplib::Response& res);

@@ -178,6 +178,8 @@ inline jobs::RenderBackend fakeBackend(std::shared_ptr<FakeCounters> counters) {
         jobs::writeFileAtomic(p(".png"), "fake png");
         jobs::writeFileAtomic(p(".stats.json"), r.stats.toJson().dump(2));
         jobs::writeFileAtomic(p(".stats.md"), r.stats.toMarkdown());
+        // As the engine's backend: an error plot from renders in passes.
+        if (r.stats.number("passes", "passes") > 1) jobs::writeFileAtomic(p(".error.png"), "plot");
     };
     return b;
 }

@@ -200,6 +200,17 @@ TEST(Api, ProgressiveJobPreviewIsServedWhileItRuns) {
     EXPECT_TRUE(previewWhileRunning);
     EXPECT_TRUE(phaseSaysPass);
     EXPECT_EQ(finalState(c, id), "succeeded");
+    // Its error plot is served; a uniform render has no sample map, and the 404 says why.
+    auto plot = c.Get("/v1/jobs/" + id + "/error.png");
+    ASSERT_TRUE(plot);
+    EXPECT_EQ(plot->status, 200);
+    EXPECT_EQ(plot->get_header_value("Content-Type"), "image/png");
+    auto map = c.Get("/v1/jobs/" + id + "/samples.png");
+    ASSERT_TRUE(map);
+    EXPECT_EQ(map->status, 404);
+    EXPECT_NE(body(map)["errors"][0]["message"].get<std::string>().find("only adaptive renders"),
+              std::string::npos)
+        << map->body;
 }
 
 TEST(Api, BadInputsGetTheir4xxWithAJsonReason) {
