@@ -72,8 +72,11 @@ std::string printScene(const SceneDesc& s) {
     o << "  width: " << r.width << "\n  height: " << r.height << "\n  spp: " << r.spp << "\n";
     o << "  max_depth: " << r.maxDepth << "\n  seed: " << r.seed << "\n  threads: " << r.threads
       << "\n";
-    // Progressive keys only when set: a one-pass scene prints (and hashes) as it always did.
-    if (r.passes != 1) o << "  passes: " << r.passes << "\n";
+    // Progressive keys only when set: a one-pass scene prints (and hashes) as it always did. One
+    // pass with a time limit or target is written out: read back without it, the limit alone
+    // would mean "passes until then".
+    if (r.passes != 1 || r.timeLimit > 0 || r.targetError > 0)
+        o << "  passes: " << r.passes << "\n";
     if (r.timeLimit != 0) o << "  time_limit: " << fmtNum(r.timeLimit) << "\n";
     if (r.targetError != 0) o << "  target_error: " << fmtNum(r.targetError) << "\n";
     if (r.adaptive) o << "  adaptive: " << (*r.adaptive ? "true" : "false") << "\n";

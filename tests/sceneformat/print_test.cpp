@@ -96,6 +96,15 @@ objects:
     roundTrip(s, GPM_TEST_DATA);
 }
 
+TEST(Print, OnePassWithATimeLimitStaysOnePass) {
+    // Without `passes: 1` written out, the limit alone would read back as "passes until then".
+    SceneDesc s = parseOk("version: 1\nrender: {integrator: pt, passes: 1, time_limit: 30}\n"
+                          "lights: [{type: environment, color: 0.2}]\n");
+    ASSERT_EQ(s.render.passes, 1u);
+    EXPECT_EQ(parseOk(printScene(s)).render.passes, 1u);
+    roundTrip(s, GPM_TEST_DATA);
+}
+
 TEST(Print, IgnoredKeysSurviveARoundTrip) {
     SceneDesc s =
         parseOk("version: 1\nrender:\n  integrator: pt\n  photons: {caustic: 10}\n  grouping: {}\n"
