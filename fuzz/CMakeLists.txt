@@ -38,7 +38,7 @@ add_library(fuzz_sceneformat STATIC ${FUZZ_SCENEFORMAT_SOURCES})
 target_include_directories(fuzz_sceneformat PUBLIC ${GPM_ROOT})
 target_link_libraries(fuzz_sceneformat
   PUBLIC nlohmann_json::nlohmann_json
-  PRIVATE yaml-cpp OpenMeshCore spdlog::spdlog)
+  PRIVATE yaml-cpp OpenMeshCore PkgConfig::OIIO spdlog::spdlog)
 
 # The HTTP layer: server/ and jobs/ without the engine backend (renders are faked by the target),
 # plus the memory estimate (engine) and what the server takes from experiments/: the catalog's

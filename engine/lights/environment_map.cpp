@@ -136,12 +136,6 @@ float EnvironmentMap::pdf(const Vec3f& worldDir) const {
     return m_distribution.pdf(uv) / (2.0f * kPi * kPi * st);
 }
 
-size_t EnvironmentMap::bytesFor(int width, int height) {
-    size_t w = size_t(std::max(width, 0)), h = size_t(std::max(height, 0));
-    return w * h * sizeof(Vec3f) + (w + 1) * h * (sizeof(float) + sizeof(double)) +
-           (h + 1) * (sizeof(float) + sizeof(double));
-}
-
 size_t EnvironmentMap::bytes() const {
     return m_texels.size() * sizeof(Vec3f) + m_distribution.bytes();
 }

@@ -39,8 +39,14 @@ public:
     int height() const { return m_height; }
     size_t repairedTexels() const { return m_repaired; }
     size_t bytes() const;
-    // Memory for a map of this size (the estimate before loading).
-    static size_t bytesFor(int width, int height);
+    // Memory for a map of this size (the estimate before loading): texels, and per texel a
+    // float value and a double CDF entry in its row and the marginal. Inline: the memory
+    // estimate uses it where the engine's sources are not linked (the HTTP fuzz target).
+    static size_t bytesFor(int width, int height) {
+        const size_t w = size_t(width > 0 ? width : 0), h = size_t(height > 0 ? height : 0);
+        return w * h * sizeof(Vec3f) + (w + 1) * h * (sizeof(float) + sizeof(double)) +
+               (h + 1) * (sizeof(float) + sizeof(double));
+    }
 
     // Map-frame direction ↔ (u, v) in [0,1)²; exposed for tests.
     static Vec2f directionToUv(const Vec3f& d);
