@@ -107,12 +107,11 @@ inline Rng pixelRng(uint64_t seed, int width, int x, int y, uint32_t sample) {
     return Rng(seed, uint64_t(y) * uint64_t(width) + uint64_t(x), sample);
 }
 
-// The uniform pixel (x, y)'s sample s draws its hero wavelength from (when its path commits):
-// one random offset per pixel and pass, then the golden-ratio sequence, so the wavelengths of a
-// pixel's samples are stratified and its colour converges like its brightness.
-inline float pixelWavelengthU(uint64_t seed, int width, int x, int y, uint32_t sample) {
-    Rng offset(seed ^ 0x6a09e667f3bcc909ull, uint64_t(y) * uint64_t(width) + uint64_t(x));
-    return goldenSequence(offset.uniform(), sample);
+// The rotation of pixel (x, y)'s golden-ratio wavelength sequence in a pass: its sample s draws
+// its hero wavelength (when its path commits) from goldenSequence(offset, s), so the wavelengths
+// of a pixel's samples are stratified and its colour converges like its brightness.
+inline float pixelWavelengthOffset(uint64_t seed, int width, int x, int y) {
+    return Rng(seed ^ 0x6a09e667f3bcc909ull, uint64_t(y) * uint64_t(width) + uint64_t(x)).uniform();
 }
 
 // counts.spectral_paths (spectral mode): the camera samples whose path met a dispersive

@@ -166,9 +166,10 @@ RenderResult PathTracer::render(const Scene& scene, const SceneDesc& desc, const
     std::atomic<uint64_t> spectralPaths{0};
     result.image = renderPixels(W, H, opt, control, stats, [&](int x, int y, PixelSink& sink) {
         uint64_t committed = 0;
+        const float wlOffset = pixelWavelengthOffset(st.seed, W, x, y);
         for (uint32_t s = 0; s < sink.samples(); ++s) {
             Rng rng = pixelRng(st.seed, W, x, y, s);
-            SampledWavelengths wl = sc.deferWavelengths(pixelWavelengthU(st.seed, W, x, y, s));
+            SampledWavelengths wl = sc.deferWavelengths(goldenSequence(wlOffset, s));
             Ray ray = generateCameraRay(scene, x, y, rng);
             PathSample ps = tracePath(scene, ray, wl, rng, st);
             sink.addSample(sc.toRgb(ps.L, wl));

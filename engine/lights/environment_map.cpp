@@ -123,9 +123,17 @@ Vec3f EnvironmentMap::sample(const Vec2f& u, float& pdf, Vec3f& rgb) const {
     // pdf and radiance by the same lookup the integrators make for this direction, so next-event
     // samples and MIS weights agree to the last bit (the sampler keeps uv off the texel edges).
     Vec3f d = toWorld(uvToDirection(uv));
-    pdf = this->pdf(d);
-    rgb = radiance(d);
+    rgb = lookup(d, pdf);
     return d;
+}
+
+Vec3f EnvironmentMap::lookup(const Vec3f& worldDir, float& pdf) const {
+    pdf = 0;
+    if (m_texels.empty()) return {0, 0, 0};
+    const Vec2f uv = directionToUv(toMap(worldDir));
+    const float st = std::sin(kPi * uv.y);
+    if (st > 0) pdf = m_distribution.pdf(uv) / (2.0f * kPi * kPi * st);
+    return m_texels[texelIndex(uv)];
 }
 
 float EnvironmentMap::pdf(const Vec3f& worldDir) const {

@@ -28,6 +28,8 @@ public:
     static EnvironmentMap load(const std::string& path, const Mat4& rotation = {});
 
     Vec3f radiance(const Vec3f& worldDir) const; // radiance arriving from worldDir
+    // Radiance and sampling pdf of worldDir in one lookup (next-event estimation needs both).
+    Vec3f lookup(const Vec3f& worldDir, float& pdf) const;
     // A world direction towards the environment, its solid-angle pdf and its radiance.
     // pdf 0: nothing to sample (an all-black map).
     Vec3f sample(const Vec2f& u, float& pdf, Vec3f& rgb) const;

@@ -121,21 +121,23 @@ LightLiSample Light::sampleLi(const Vec3f& p, const Vec3f& n, const Vec2f& u,
             // around n (broad, even light such as a light box, where map samples below the
             // surface would be wasted); the pdf is the mixture's, so either way is unbiased.
             const bool hemisphere = lengthSquared(n) > 0;
+            float mapPdf = 0;
+            Vec3f rgb;
             if (hemisphere && u.x < 0.5f) {
                 Vec3f l = sampleCosineHemisphere(Vec2f(2.0f * u.x, u.y));
                 if (l.z <= 0) return ls;
                 ls.wi = Frame(n).toWorld(l);
+                rgb = m_map->lookup(ls.wi, mapPdf);
             } else {
-                float pdf = 0;
-                Vec3f rgb;
                 Vec2f um = hemisphere ? Vec2f(2.0f * u.x - 1.0f, u.y) : u;
-                ls.wi = m_map->sample(Vec2f(std::min(um.x, 0.99999994f), um.y), pdf, rgb);
-                if (!(pdf > 0)) return ls;
+                ls.wi = m_map->sample(Vec2f(std::min(um.x, 0.99999994f), um.y), mapPdf, rgb);
+                if (!(mapPdf > 0)) return ls;
             }
-            ls.pdf = pdfLi(p, n, ls.wi, kInfinity);
+            // The mixture's pdf, as pdfLi gives it (computed here from the one lookup).
+            ls.pdf = hemisphere ? 0.5f * (mapPdf + std::max(0.0f, dot(ls.wi, n)) * kInvPi) : mapPdf;
             if (!(ls.pdf > 0)) return ls;
             ls.dist = kInfinity;
-            ls.Li = mapEmission(m_map->radiance(ls.wi), wl);
+            ls.Li = mapEmission(rgb, wl);
             return ls;
         }
         if (lengthSquared(n) > 0) {

@@ -6,7 +6,6 @@
 
 #include <array>
 #include <cmath>
-#include <functional>
 
 namespace gpm {
 
@@ -37,7 +36,8 @@ struct ViewFrame {
     }
 };
 
-EnvironmentMap rasterise(const std::function<float(const Vec3f&)>& radiance) {
+// A template, not std::function: 8M sub-texel calls at every studio render's start.
+template <typename Radiance> EnvironmentMap rasterise(const Radiance& radiance) {
     constexpr int kSub = 4;
     std::vector<Vec3f> texels(size_t(kStudioWidth) * kStudioHeight);
     tbb::parallel_for(0, kStudioHeight, [&](int y) {

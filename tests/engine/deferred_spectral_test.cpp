@@ -28,8 +28,8 @@ TEST(DeferredSpectral, GoldenSequenceSpreadsAnyRunEvenly) {
             EXPECT_GE(u.front(), 0.0f);
             EXPECT_LT(u.back(), 1.0f);
         }
-    EXPECT_EQ(pixelWavelengthU(7, 10, 3, 4, 5), pixelWavelengthU(7, 10, 3, 4, 5));
-    EXPECT_NE(pixelWavelengthU(7, 10, 3, 4, 5), pixelWavelengthU(8, 10, 3, 4, 5));
+    EXPECT_EQ(pixelWavelengthOffset(7, 10, 3, 4), pixelWavelengthOffset(7, 10, 3, 4));
+    EXPECT_NE(pixelWavelengthOffset(7, 10, 3, 4), pixelWavelengthOffset(8, 10, 3, 4));
 }
 
 TEST(DeferredSpectral, CommitUpsamplesWhatThePathCarries) {

@@ -257,6 +257,7 @@ Image PhotonMapIntegrator::renderPass(const Scene& scene, const SceneDesc& desc,
     image = renderPixels(W, H, opt, control, stats, [&](int x, int y, PixelSink& sink) {
         QueryThreadState& th = threads.local();
         uint64_t committed = 0;
+        const float wlOffset = pixelWavelengthOffset(passInfo.seed, W, x, y);
         if (caustic && !th.caustic) th.caustic = caustic->makeContext();
         if (global && !th.global) th.global = global->makeContext();
         QueryStats& q = th.stats;
@@ -269,8 +270,7 @@ Image PhotonMapIntegrator::renderPass(const Scene& scene, const SceneDesc& desc,
         th.lastX = x, th.lastY = y;
         for (uint32_t s = 0; s < sink.samples(); ++s) {
             Rng rng = pixelRng(passInfo.seed, W, x, y, s);
-            SampledWavelengths wl =
-                sc.deferWavelengths(pixelWavelengthU(passInfo.seed, W, x, y, s));
+            SampledWavelengths wl = sc.deferWavelengths(goldenSequence(wlOffset, s));
             Ray ray = generateCameraRay(scene, x, y, rng);
             if (wantFirstHit) {
                 Hit h;
