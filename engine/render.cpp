@@ -308,6 +308,7 @@ LoopOutput renderLoop(const SceneDesc& desc, const RenderControl& control, const
                 stop = StopReason::Canceled;
                 break;
             }
+            if (control.onPassImage && !adaptive) control.onPassImage(p, r.image);
             if (single) {
                 singleImage = std::move(r.image);
             } else if (adaptive) {

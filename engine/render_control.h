@@ -57,6 +57,10 @@ struct RenderControl {
     // outputs here (atomically) so a reader sees the image improve.
     std::function<void(const RenderResult&)> onPass;
     double onPassInterval = 1.0; // seconds between onPass calls at least (0: after every pass)
+    // Called after every pass (a single-pass render's too) with that pass's own image, before it
+    // joins the sums, from the rendering thread: for callers that measure scatter between passes
+    // (the grader's jackknife). Not called for adaptive renders, whose passes cover some pixels.
+    std::function<void(uint32_t pass, const Image& image)> onPassImage;
     // With passes done, a cancel ends the render with them (stop reason "canceled") instead of
     // throwing RenderCanceled: the CLI keeps what Ctrl-C interrupted; the job queue does not.
     bool finishOnCancel = false;

@@ -12,8 +12,7 @@ namespace gpm {
 
 namespace {
 
-// One view, rendered pass by pass: each pass's image recovered from the running means that
-// RenderControl::onPass reports (pass k = k·mean_k − (k−1)·mean_{k−1}).
+// One view, rendered pass by pass: the engine hands over each pass's own image.
 struct RenderedView {
     ViewRequest request;
     SceneDesc scene;
@@ -26,21 +25,9 @@ struct RenderedView {
 PassImages renderPasses(const SceneDesc& scene, RenderStats& stats,
                         const std::atomic<bool>* cancel) {
     PassImages out;
-    Image previous;
-    size_t k = 0;
     RenderControl control;
     control.cancel = cancel;
-    control.onPassInterval = 0;
-    control.onPass = [&](const RenderResult& r) {
-        ++k;
-        Image pass(r.image.width, r.image.height);
-        for (size_t i = 0; i < pass.pixels.size(); ++i)
-            pass.pixels[i] = k == 1
-                                 ? r.image.pixels[i]
-                                 : r.image.pixels[i] * float(k) - previous.pixels[i] * float(k - 1);
-        out.add(pass);
-        previous = r.image;
-    };
+    control.onPassImage = [&](uint32_t, const Image& pass) { out.add(pass); };
     RenderResult result = render(scene, control);
     if (out.count() != scene.render.passes)
         throw std::runtime_error("grade: the render reported " + std::to_string(out.count()) +
@@ -147,79 +134,103 @@ GradeResult gradeStone(const GradedStone& stone, const GradeOptions& o,
             if (views[i].request.tiltDegrees == 0) return &views[i];
         return nullptr;
     };
-    if (const RenderedView* v = faceUpOf(brightnessViews)) {
-        res.faceUp = v->passes.mean();
-        if (o.wantBrightness) {
-            res.brightness = jackknife(
-                n, [&](int k) { return brightnessOf(v->passes.mean(k), v->mask, v->diffuser); });
-            res.measured.push_back("brightness");
+    const RenderedView* faceUp = faceUpOf(brightnessViews);
+    const RenderedView* faceUpSpots = faceUpOf(fireViews);
+    if (faceUp) res.faceUp = faceUp->passes.mean();
+    if (faceUpSpots) res.faceUpFire = faceUpSpots->passes.mean();
+
+    // Every metric of every view at each left-out pass (index k + 1, 0 = all passes), each mean
+    // image made once; the jackknives below read these tables.
+    std::vector<std::vector<double>> bright(views.size()), dark(views.size()), even(views.size());
+    std::vector<std::vector<FireMeasure>> fire(views.size());
+    std::vector<double> scint(n + 1, 0);
+    std::vector<std::vector<float>> noise(views.size()), noiseLeftOut(views.size());
+    if (o.wantFire)
+        for (size_t i : fireViews) {
+            // One noise estimate per view from all its passes (re-estimating it per left-out
+            // pass adds its own scatter to the jackknife); a mean of n − 1 passes has n/(n − 1)
+            // its variance.
+            noise[i] = chromaVarianceOf(views[i].passes);
+            noiseLeftOut[i] = noise[i];
+            for (float& x : noiseLeftOut[i]) x *= float(n) / float(std::max<size_t>(1, n - 1));
         }
+    const bool scintillation = o.wantScintillation && fireViews.size() >= 2;
+    // Bright for scintillation: the flash level over the face-up spots view's diffuser.
+    const double scintLevel =
+        scintillation ? o.flashLevel * (faceUpSpots ? faceUpSpots : &views[fireViews[0]])->diffuser
+                      : 0;
+    std::vector<Image> fireMeans(fireViews.size());
+    for (int k = -1; k < int(n); ++k) {
+        for (size_t i : brightnessViews)
+            bright[i].push_back(
+                brightnessOf(views[i].passes.mean(k), views[i].mask, views[i].diffuser));
+        for (size_t j = 0; j < fireViews.size(); ++j) {
+            const RenderedView& v = views[fireViews[j]];
+            fireMeans[j] = v.passes.mean(k);
+            if (o.wantFire) {
+                const FireOptions fo{o.fireChroma, o.flashLevel * v.diffuser};
+                const std::vector<float>& nz =
+                    k < 0 ? noise[fireViews[j]] : noiseLeftOut[fireViews[j]];
+                fire[fireViews[j]].push_back(fireOf(fireMeans[j], v.mask, fo, &nz));
+            }
+        }
+        if (scintillation) {
+            std::vector<const Image*> ptrs;
+            std::vector<const StoneMask*> masks;
+            for (size_t j = 0; j < fireViews.size(); ++j) {
+                ptrs.push_back(&fireMeans[j]);
+                masks.push_back(&views[fireViews[j]].mask);
+            }
+            scint[size_t(k + 1)] = scintillationOf(ptrs, masks, scintLevel);
+        }
+        if (asetView != size_t(-1)) {
+            const ContrastMeasure c =
+                contrastOf(views[asetView].passes.mean(k), views[asetView].mask);
+            dark[asetView].push_back(c.darkShare);
+            even[asetView].push_back(c.evenness);
+        }
+    }
+    auto fromTable = [&](const std::vector<double>& t) {
+        return jackknife(n, [&](int k) { return t[size_t(k + 1)]; });
+    };
+
+    if (faceUp && o.wantBrightness) {
+        res.brightness = fromTable(bright[size_t(faceUp - views.data())]);
+        res.measured.push_back("brightness");
     }
     if (o.wantTilt) {
+        std::vector<double> mean(n + 1, 0);
         for (size_t i : brightnessViews) {
-            const RenderedView& v = views[i];
-            res.tilt.push_back({v.request.tiltDegrees, jackknife(n, [&](int k) {
-                                    return brightnessOf(v.passes.mean(k), v.mask, v.diffuser);
-                                })});
+            res.tilt.push_back({views[i].request.tiltDegrees, fromTable(bright[i])});
+            for (size_t k = 0; k <= n; ++k)
+                mean[k] += bright[i][k] / double(brightnessViews.size());
         }
-        res.tiltMean = jackknife(n, [&](int k) {
-            double s = 0;
-            for (size_t i : brightnessViews)
-                s += brightnessOf(views[i].passes.mean(k), views[i].mask, views[i].diffuser);
-            return s / double(brightnessViews.size());
-        });
+        res.tiltMean = fromTable(mean);
         res.measured.push_back("tilt");
     }
-    if (const RenderedView* v = faceUpOf(fireViews)) res.faceUpFire = v->passes.mean();
     if (o.wantFire && !fireViews.empty()) {
-        // Per view and per left-out pass (index k + 1), then the mean over the views. One noise
-        // estimate per view from all its passes (re-estimating it per left-out pass adds its own
-        // scatter to the jackknife); a mean of n − 1 passes has n/(n − 1) its variance.
-        std::vector<std::vector<FireMeasure>> byView;
-        for (size_t i : fireViews) {
-            const RenderedView& v = views[i];
-            const FireOptions fo{o.fireChroma, o.flashLevel * v.diffuser};
-            const std::vector<float> noise = chromaVarianceOf(v.passes);
-            std::vector<float> noiseLeftOut = noise;
-            for (float& x : noiseLeftOut) x *= float(n) / float(std::max<size_t>(1, n - 1));
-            std::vector<FireMeasure> m(n + 1);
-            for (int k = -1; k < int(n); ++k)
-                m[size_t(k + 1)] =
-                    fireOf(v.passes.mean(k), v.mask, fo, k < 0 ? &noise : &noiseLeftOut);
-            byView.push_back(std::move(m));
-        }
-        auto meanOver = [&](int k, double FireMeasure::*field) {
-            double s = 0;
-            for (const auto& m : byView) s += m[size_t(k + 1)].*field;
-            return s / double(byView.size());
-        };
-        res.fire = jackknife(n, [&](int k) { return meanOver(k, &FireMeasure::share); });
-        res.flashes = jackknife(n, [&](int k) { return meanOver(k, &FireMeasure::flashes); });
+        // The mean over the views of each view's measure.
+        std::vector<double> share(n + 1, 0), flashes(n + 1, 0);
+        for (size_t i : fireViews)
+            for (size_t k = 0; k <= n; ++k) {
+                share[k] += fire[i][k].share / double(fireViews.size());
+                flashes[k] += fire[i][k].flashes / double(fireViews.size());
+            }
+        res.fire = fromTable(share);
+        res.flashes = fromTable(flashes);
         res.fireViews = fireViews.size();
         res.measured.push_back("fire");
     }
-    if (o.wantScintillation && fireViews.size() >= 2) {
-        std::vector<const StoneMask*> masks;
-        for (size_t i : fireViews) masks.push_back(&views[i].mask);
-        const double level = o.flashLevel * views[fireViews[0]].diffuser;
-        res.scintillation = jackknife(n, [&](int k) {
-            std::vector<Image> imgs;
-            imgs.reserve(fireViews.size());
-            for (size_t i : fireViews) imgs.push_back(views[i].passes.mean(k));
-            std::vector<const Image*> ptrs;
-            for (const Image& im : imgs) ptrs.push_back(&im);
-            return scintillationOf(ptrs, masks, level);
-        });
+    if (scintillation) {
+        res.scintillation = fromTable(scint);
         res.measured.push_back("scintillation");
     }
     if (asetView != size_t(-1)) {
         const RenderedView& v = views[asetView];
         res.asetMap = v.passes.mean();
         res.aset = asetSharesOf(res.asetMap, v.mask);
-        res.contrast =
-            jackknife(n, [&](int k) { return contrastOf(v.passes.mean(k), v.mask).darkShare; });
-        res.evenness =
-            jackknife(n, [&](int k) { return contrastOf(v.passes.mean(k), v.mask).evenness; });
+        res.contrast = fromTable(dark[asetView]);
+        res.evenness = fromTable(even[asetView]);
         res.measured.push_back("contrast");
     }
     for (RenderedView& v : views) res.renders.push_back(std::move(v.info));

@@ -213,8 +213,10 @@ StoneMask stoneMaskOf(const SceneDesc& s) {
 
 double diffuserLuminanceOf(const SceneDesc& s, double tiltDegrees) {
     const LightDesc& l = studioOf(s);
-    const EnvironmentMap map =
-        makeStudio(l.studio, s.camera.from - s.camera.to, {l.headDegrees, l.tray});
+    // The map the render of this view uses (environmentMapFor keeps it for the render).
+    const std::shared_ptr<const EnvironmentMap> shared =
+        environmentMapFor(l, s.camera.from - s.camera.to);
+    const EnvironmentMap& map = *shared;
     const Vec3d n = tiltRotation(tiltDegrees).vector(Vec3d(0, 1, 0));
     const int W = map.width(), H = map.height();
     double sum = 0;

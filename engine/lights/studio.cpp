@@ -6,6 +6,8 @@
 
 #include <array>
 #include <cmath>
+#include <deque>
+#include <mutex>
 
 namespace gpm {
 
@@ -137,12 +139,48 @@ EnvironmentMap makeStudio(StudioPreset preset, const Vec3f& viewDir, const Studi
     throw std::invalid_argument("makeStudio: no preset");
 }
 
+namespace {
+
+// The last few studio maps made, by their exact inputs. A map is a pure function of them and
+// costs ~0.1 s; a grade asks for each view's map twice (its white-diffuser level, then the
+// render), and catalogs, optimisations and the job queue render the same studio over and over.
+struct StudioKey {
+    StudioPreset preset;
+    Vec3f view;
+    std::optional<float> head;
+    Vec3f tray;
+    bool operator==(const StudioKey& o) const {
+        return preset == o.preset && view.x == o.view.x && view.y == o.view.y &&
+               view.z == o.view.z && head == o.head && tray.x == o.tray.x && tray.y == o.tray.y &&
+               tray.z == o.tray.z;
+    }
+};
+constexpr size_t kStudioCacheSize = 4; // ~10 MB a map
+
+std::shared_ptr<const EnvironmentMap> cachedStudio(const StudioKey& key) {
+    static std::mutex mutex;
+    static std::deque<std::pair<StudioKey, std::shared_ptr<const EnvironmentMap>>> cache;
+    {
+        std::lock_guard<std::mutex> lock(mutex);
+        for (const auto& [k, map] : cache)
+            if (k == key) return map;
+    }
+    // Made outside the lock (it runs in parallel); two threads asking at once both make it.
+    auto map = std::make_shared<const EnvironmentMap>(
+        makeStudio(key.preset, key.view, {key.head, key.tray}));
+    std::lock_guard<std::mutex> lock(mutex);
+    cache.emplace_front(key, map);
+    if (cache.size() > kStudioCacheSize) cache.pop_back();
+    return map;
+}
+
+} // namespace
+
 std::shared_ptr<const EnvironmentMap> environmentMapFor(const LightDesc& light,
                                                         const Vec3f& viewDir) {
     if (light.type != LightType::Environment) return nullptr;
     if (light.studio != StudioPreset::None)
-        return std::make_shared<EnvironmentMap>(
-            makeStudio(light.studio, viewDir, {light.headDegrees, light.tray}));
+        return cachedStudio({light.studio, viewDir, light.headDegrees, light.tray});
     if (light.file.empty()) return nullptr;
     const std::string& path = light.resolvedFile.empty() ? light.file : light.resolvedFile;
     Mat4 rotation = light.rotateDegrees != 0
