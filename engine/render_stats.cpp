@@ -10,8 +10,9 @@ namespace gpm {
 
 bool summedOverPasses(const RenderStats::Entry& e) {
     if (e.section == "phases") return true;
-    return e.section == "counts" && (e.key == "samples" || e.key == "rays" ||
-                                     e.key == "nan_samples" || e.key == "spectral_paths");
+    return e.section == "counts" &&
+           (e.key == "samples" || e.key == "rays" || e.key == "nan_samples" ||
+            e.key == "spectral_paths" || e.key == "dispersion_replays");
 }
 
 void foldPassStats(RenderStats& into, const RenderStats& pass, bool first) {

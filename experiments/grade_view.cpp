@@ -144,6 +144,9 @@ SceneDesc gradeScene(const GradedStone& stone, const ViewRequest& request, const
     r.threads = view.threads;
     r.adaptive = false;
     r.spectral = request.spectral ? SpectralMode::Auto : SpectralMode::Off;
+    // One hero wavelength per sample: fire's threshold and noise debias were set that way
+    // (docs/appearance.md); splitting makes colours less noisy and so reads less fire.
+    r.dispersionSplits = 1;
 
     const double dist = view.distance * stone.width;
     s.camera.from = Vec3f(0, float(dist), 0);

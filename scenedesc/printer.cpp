@@ -80,6 +80,8 @@ std::string printScene(const SceneDesc& s) {
     if (r.timeLimit != 0) o << "  time_limit: " << fmtNum(r.timeLimit) << "\n";
     if (r.targetError != 0) o << "  target_error: " << fmtNum(r.targetError) << "\n";
     if (r.shardPasses != 0) o << "  shard_passes: " << r.shardPasses << "\n";
+    if (r.dispersionSplits != RenderSettings{}.dispersionSplits)
+        o << "  dispersion_splits: " << r.dispersionSplits << "\n";
     if (r.adaptive) o << "  adaptive: " << (*r.adaptive ? "true" : "false") << "\n";
     o << "  spectral: " << toString(r.spectral) << "\n";
     // Sections the integrator ignores are printed only with the keys the source gave, so the

@@ -83,6 +83,10 @@ struct RenderSettings {
     // The one place the default is decided (the renderer and the memory estimate both ask).
     bool wantsAdaptive() const { return adaptive.value_or(timeLimit > 0 || targetError > 0); }
     SpectralMode spectral = SpectralMode::Auto;
+    // A camera sample whose path disperses (only its hero wavelength survives a dispersive
+    // refraction) is traced again for the other wavelengths of its set, `dispersionSplits` in all,
+    // the results averaged: colour noise in a stone falls with no cost elsewhere. 1: hero only.
+    uint32_t dispersionSplits = 4;
     PhotonSettings photons;
     GroupingSettings grouping;
     std::vector<Aov> aovs;

@@ -56,9 +56,11 @@ namespace {
 const std::vector<std::string> kTopKeys = {"version",   "name",   "render", "camera",
                                            "materials", "lights", "objects"};
 const std::vector<std::string> kRenderKeys = {
-    "integrator", "width",        "height",   "spp",         "max_depth", "seed",
-    "threads",    "spectral",     "photons",  "grouping",    "aovs",      "passes",
-    "time_limit", "target_error", "adaptive", "shard_passes"};
+    "integrator",       "width",        "height",   "spp",
+    "max_depth",        "seed",         "threads",  "spectral",
+    "photons",          "grouping",     "aovs",     "passes",
+    "time_limit",       "target_error", "adaptive", "shard_passes",
+    "dispersion_splits"};
 const std::vector<std::string> kPhotonKeys = {
     "caustic", "global", "nearest", "max_radius", "kernel", "final_gather", "pixel_reuse", "alpha"};
 const std::vector<std::string> kGroupingKeys = {"min_photons", "valid_fraction", "simplify_step",
@@ -175,6 +177,8 @@ void parseRender(const YAML::Node& n, Reader& rd, SceneDesc& s) {
         int m = rd.readEnum(v, "render.spectral", kSpectral);
         if (m >= 0) r.spectral = SpectralMode(m);
     }
+    if (rebind(v, Reader::get(n, "dispersion_splits")).IsDefined())
+        rd.readU32(v, "render.dispersion_splits", r.dispersionSplits, 1, 64);
     YAML::Node photons = Reader::get(n, "photons"), grouping = Reader::get(n, "grouping");
     if (photons.IsDefined()) parsePhotons(photons, rd, r.photons);
     if (grouping.IsDefined()) parseGrouping(grouping, rd, r.grouping);

@@ -119,6 +119,17 @@ void setSpectralPaths(RenderStats& stats, const SpectralContext& sc, uint64_t co
     if (sc.spectral()) stats.set("counts", "spectral_paths", int64_t(committed), "samples");
 }
 
+void setDispersionSplits(RenderStats& stats, const SpectralContext& sc, uint32_t splits,
+                         uint64_t committed) {
+    if (!sc.spectral()) return;
+    stats.set("counts", "dispersion_splits", int64_t(splits), "traces");
+    stats.set("counts", "dispersion_replays", int64_t(committed * (splits - 1)), "samples");
+    stats.effect("dispersion_splits", splits > 1,
+                 splits > 1 ? "camera samples that reach a dispersive surface are traced for " +
+                                  std::to_string(splits) + " hero wavelengths and averaged"
+                            : "render.dispersion_splits 1: one hero wavelength per sample");
+}
+
 Ray generateCameraRay(const Scene& scene, int x, int y, Rng& rng) {
     float fx = float(x) + rng.uniform();
     float fy = float(y) + rng.uniform();

@@ -11,6 +11,8 @@
 #include "engine/scene/scene.h"
 #include "engine/spectral/spectrum.h"
 
+#include <algorithm>
+#include <cmath>
 #include <functional>
 #include <memory>
 #include <string>
@@ -117,6 +119,19 @@ inline float pixelWavelengthOffset(uint64_t seed, int width, int x, int y) {
 // counts.spectral_paths (spectral mode): the camera samples whose path met a dispersive
 // interface and so committed to wavelengths; the rest stayed RGB.
 void setSpectralPaths(RenderStats& stats, const SpectralContext& sc, uint64_t committed);
+
+// The hero uniform of a camera sample's trace k of `splits` (render.dispersion_splits): u, then
+// u + k/splits (mod 1), so the traces' heroes spread evenly through the sampling CDF (for 4, the
+// hero and companions of the first).
+inline float dispersionSplitU(float u, uint32_t k, uint32_t splits) {
+    const float v = u + float(k) / float(splits);
+    return std::min(v - std::floor(v), 0x1.fffffep-1f);
+}
+
+// The dispersion splits' effect and counts (spectral mode): counts.dispersion_splits, and
+// counts.dispersion_replays, the extra traces of the `committed` samples.
+void setDispersionSplits(RenderStats& stats, const SpectralContext& sc, uint32_t splits,
+                         uint64_t committed);
 
 // Camera ray for pixel (x, y) with a uniform sub-pixel jitter and lens sample from rng.
 Ray generateCameraRay(const Scene& scene, int x, int y, Rng& rng);

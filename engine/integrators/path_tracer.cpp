@@ -91,6 +91,23 @@ PathSample tracePath(const Scene& scene, Ray ray, SampledWavelengths& wl, Rng& r
     return out;
 }
 
+namespace {
+
+// A camera sample's outputs in RGB, summed over its dispersion replays.
+struct PathRgb {
+    Vec3f L{0, 0, 0}, direct{0, 0, 0}, caustic{0, 0, 0}, specular{0, 0, 0};
+    Vec3f albedo{0, 0, 0}, normal{0, 0, 0};
+    void add(const SpectralContext& sc, const PathSample& ps, const SampledWavelengths& wl) {
+        L += sc.toRgb(ps.L, wl);
+        direct += sc.toRgb(ps.direct, wl);
+        caustic += sc.toRgb(ps.caustic, wl);
+        specular += sc.toRgb(ps.specular, wl);
+    }
+    void scale(float f) { L *= f, direct *= f, caustic *= f, specular *= f; }
+};
+
+} // namespace
+
 RenderResult PathTracer::render(const Scene& scene, const SceneDesc& desc, const PassInfo& pass,
                                 const RenderControl& control) {
     RenderResult result;
@@ -164,26 +181,42 @@ RenderResult PathTracer::render(const Scene& scene, const SceneDesc& desc, const
     uint64_t rays0 = scene.rayCount();
     double t0 = nowSeconds();
     std::atomic<uint64_t> spectralPaths{0};
+    const uint32_t splits = sc.spectral() ? std::max<uint32_t>(1, desc.render.dispersionSplits) : 1;
     result.image = renderPixels(W, H, opt, control, stats, [&](int x, int y, PixelSink& sink) {
         uint64_t committed = 0;
         const float wlOffset = pixelWavelengthOffset(st.seed, W, x, y);
         for (uint32_t s = 0; s < sink.samples(); ++s) {
-            Rng rng = pixelRng(st.seed, W, x, y, s);
-            SampledWavelengths wl = sc.deferWavelengths(goldenSequence(wlOffset, s));
-            Ray ray = generateCameraRay(scene, x, y, rng);
-            PathSample ps = tracePath(scene, ray, wl, rng, st);
-            sink.addSample(sc.toRgb(ps.L, wl));
-            if (aovDirect >= 0) sink.addAov(size_t(aovDirect), sc.toRgb(ps.direct, wl));
-            if (aovIndirect >= 0) sink.addAov(size_t(aovIndirect), sc.toRgb(ps.L - ps.direct, wl));
-            if (aovAlbedo >= 0) sink.addAov(size_t(aovAlbedo), ps.albedo);
-            if (aovNormal >= 0) sink.addAov(size_t(aovNormal), ps.normal);
-            if (aovCaustic >= 0) sink.addAov(size_t(aovCaustic), sc.toRgb(ps.caustic, wl));
-            if (aovSpecular >= 0) sink.addAov(size_t(aovSpecular), sc.toRgb(ps.specular, wl));
-            committed += wl.spectral ? 1 : 0;
+            PathRgb sum;
+            const float u = goldenSequence(wlOffset, s);
+            // Replays start from the same random numbers: the same camera ray and the same
+            // choices up to the first dispersive surface (a path is RGB until then, so whether it
+            // commits does not depend on the wavelength), each with the next hero of the set.
+            // A path that never commits would replay identically: it is traced once.
+            uint32_t traced = 0;
+            for (uint32_t k = 0; k < splits; ++k) {
+                Rng rng = pixelRng(st.seed, W, x, y, s);
+                SampledWavelengths wl = sc.deferWavelengths(dispersionSplitU(u, k, splits));
+                Ray ray = generateCameraRay(scene, x, y, rng);
+                const PathSample ps = tracePath(scene, ray, wl, rng, st);
+                sum.add(sc, ps, wl);
+                ++traced;
+                if (k == 0) sum.albedo = ps.albedo, sum.normal = ps.normal;
+                if (!wl.spectral) break;
+                if (k == 0) ++committed;
+            }
+            sum.scale(1.0f / float(traced));
+            sink.addSample(sum.L);
+            if (aovDirect >= 0) sink.addAov(size_t(aovDirect), sum.direct);
+            if (aovIndirect >= 0) sink.addAov(size_t(aovIndirect), sum.L - sum.direct);
+            if (aovAlbedo >= 0) sink.addAov(size_t(aovAlbedo), sum.albedo);
+            if (aovNormal >= 0) sink.addAov(size_t(aovNormal), sum.normal);
+            if (aovCaustic >= 0) sink.addAov(size_t(aovCaustic), sum.caustic);
+            if (aovSpecular >= 0) sink.addAov(size_t(aovSpecular), sum.specular);
         }
         spectralPaths.fetch_add(committed, std::memory_order_relaxed);
     });
     setSpectralPaths(stats, sc, spectralPaths.load());
+    setDispersionSplits(stats, sc, splits, spectralPaths.load());
     double dt = nowSeconds() - t0;
     uint64_t rays = scene.rayCount() - rays0;
     stats.set("phases", "render_s", dt, "s");

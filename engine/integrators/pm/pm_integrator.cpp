@@ -254,6 +254,7 @@ Image PhotonMapIntegrator::renderPass(const Scene& scene, const SceneDesc& desc,
     const float reuse = spp > 1 ? ps.pixelReuse : 0.0f;
     const int tileSize = std::max(1, opt.tileSize);
     std::atomic<uint64_t> spectralPaths{0};
+    const uint32_t splits = sc.spectral() ? std::max<uint32_t>(1, rs.dispersionSplits) : 1;
     image = renderPixels(W, H, opt, control, stats, [&](int x, int y, PixelSink& sink) {
         QueryThreadState& th = threads.local();
         uint64_t committed = 0;
@@ -269,89 +270,108 @@ Image PhotonMapIntegrator::renderPass(const Scene& scene, const SceneDesc& desc,
         }
         th.lastX = x, th.lastY = y;
         for (uint32_t s = 0; s < sink.samples(); ++s) {
-            Rng rng = pixelRng(passInfo.seed, W, x, y, s);
-            SampledWavelengths wl = sc.deferWavelengths(goldenSequence(wlOffset, s));
-            Ray ray = generateCameraRay(scene, x, y, rng);
-            if (wantFirstHit) {
-                Hit h;
-                Vec3f albedo(0, 0, 0), normal(0, 0, 0);
-                if (scene.intersect(ray, h)) {
-                    albedo = h.material->color();
-                    normal = orientedNormal(h, -ray.d);
-                }
-                if (aov[int(Aov::Albedo)] >= 0) sink.addAov(size_t(aov[int(Aov::Albedo)]), albedo);
-                if (aov[int(Aov::Normal)] >= 0) sink.addAov(size_t(aov[int(Aov::Normal)]), normal);
-            }
-            SpecularChain chain = followSpecularChain(scene, ray, wl, rng, rs.maxDepth);
-            SampledSpectrum L = chain.emitted;
-            SampledSpectrum direct;
-            Vec3f causticRgb(0, 0, 0), indirectRgb(0, 0, 0);
-            if (chain.diffuseHit && chain.depth < rs.maxDepth) {
-                const Hit& hit = chain.hit;
-                Vec3f n = orientedNormal(hit, chain.wo);
-                Vec3f albedo = hit.material->color();
-                direct = chain.throughput * estimateDirect(scene, hit, chain.wo, wl, rng, false);
-                Vec3f T =
-                    chain.viaSpecular ? throughputRgb(sc, chain.throughput, wl) : Vec3f(1, 1, 1);
-                auto estimate = [&](PixelEstimateCache& cache, const PhotonLookup& map,
-                                    QueryContext& ctx) {
-                    return cache.get(map, ctx, reuse, hit.p, n, hit.facet, q.reused, [&] {
-                        RadianceEstimate r =
-                            estimateRadianceDiffuse(map, ctx, hit.p, n, albedo, es);
-                        q.add(r);
-                        return r;
-                    });
-                };
-                if (caustic)
-                    causticRgb = T * estimate(th.causticCache, *caustic, *th.caustic).radiance;
-                if (global && gatherRays == 0) {
-                    indirectRgb = T * estimate(th.globalCache, *global, *th.global).radiance;
-                } else if (global && chain.depth + 1 < rs.maxDepth) {
-                    // Final gathering: cosine-sampled rays, each reading the global map (which
-                    // then holds every diffuse deposit) at its first diffuse hit. Emission met
-                    // by a gather ray is direct light or a caustic, counted elsewhere.
-                    Frame frame(n);
-                    Vec3f sum(0, 0, 0);
-                    for (uint32_t g = 0; g < gatherRays; ++g) {
-                        Vec3f d = frame.toWorld(sampleCosineHemisphere(rng.uniform2()));
-                        SampledWavelengths wlg = wl;
-                        SpecularChain gc = followSpecularChain(scene, spawnRay(hit, d), wlg, rng,
-                                                               rs.maxDepth - chain.depth - 1);
-                        if (!gc.diffuseHit) continue;
-                        Vec3f ng = orientedNormal(gc.hit, gc.wo);
-                        RadianceEstimate e = estimateRadianceDiffuse(
-                            *global, *th.global, gc.hit.p, ng, gc.hit.material->color(), es);
-                        q.add(e);
-                        Vec3f Tg =
-                            gc.viaSpecular ? throughputRgb(sc, gc.throughput, wlg) : Vec3f(1, 1, 1);
-                        sum += Tg * e.radiance;
+            // Dispersion splits as in the path tracer (path_tracer.cpp): traces from the same
+            // random numbers, one per hero, when the first commits to wavelengths.
+            const float u = goldenSequence(wlOffset, s);
+            Vec3f total(0, 0, 0), directSum(0, 0, 0), causticSum(0, 0, 0), indirectSum(0, 0, 0),
+                specularSum(0, 0, 0);
+            uint32_t traced = 0;
+            for (uint32_t k = 0; k < splits; ++k) {
+                Rng rng = pixelRng(passInfo.seed, W, x, y, s);
+                SampledWavelengths wl = sc.deferWavelengths(dispersionSplitU(u, k, splits));
+                Ray ray = generateCameraRay(scene, x, y, rng);
+                if (wantFirstHit && k == 0) {
+                    Hit h;
+                    Vec3f albedo(0, 0, 0), normal(0, 0, 0);
+                    if (scene.intersect(ray, h)) {
+                        albedo = h.material->color();
+                        normal = orientedNormal(h, -ray.d);
                     }
-                    // ∫ (ρ/π) L cos dω with pdf cos/π: ρ · mean(L).
-                    indirectRgb = T * albedo * sum / float(gatherRays);
+                    if (aov[int(Aov::Albedo)] >= 0)
+                        sink.addAov(size_t(aov[int(Aov::Albedo)]), albedo);
+                    if (aov[int(Aov::Normal)] >= 0)
+                        sink.addAov(size_t(aov[int(Aov::Normal)]), normal);
                 }
-                if (extraAovs)
-                    for (Aov a : rs.aovs)
-                        if (aov[int(a)] >= 0 && a != Aov::Direct && a != Aov::Caustic &&
-                            a != Aov::Indirect && a != Aov::Specular && a != Aov::Albedo &&
-                            a != Aov::Normal)
-                            sink.addAov(size_t(aov[int(a)]), extraAov(a, hit, n, th.caustic.get()));
+                SpecularChain chain = followSpecularChain(scene, ray, wl, rng, rs.maxDepth);
+                SampledSpectrum L = chain.emitted;
+                SampledSpectrum direct;
+                Vec3f causticRgb(0, 0, 0), indirectRgb(0, 0, 0);
+                if (chain.diffuseHit && chain.depth < rs.maxDepth) {
+                    const Hit& hit = chain.hit;
+                    Vec3f n = orientedNormal(hit, chain.wo);
+                    Vec3f albedo = hit.material->color();
+                    direct =
+                        chain.throughput * estimateDirect(scene, hit, chain.wo, wl, rng, false);
+                    Vec3f T = chain.viaSpecular ? throughputRgb(sc, chain.throughput, wl)
+                                                : Vec3f(1, 1, 1);
+                    auto estimate = [&](PixelEstimateCache& cache, const PhotonLookup& map,
+                                        QueryContext& ctx) {
+                        return cache.get(map, ctx, reuse, hit.p, n, hit.facet, q.reused, [&] {
+                            RadianceEstimate r =
+                                estimateRadianceDiffuse(map, ctx, hit.p, n, albedo, es);
+                            q.add(r);
+                            return r;
+                        });
+                    };
+                    if (caustic)
+                        causticRgb = T * estimate(th.causticCache, *caustic, *th.caustic).radiance;
+                    if (global && gatherRays == 0) {
+                        indirectRgb = T * estimate(th.globalCache, *global, *th.global).radiance;
+                    } else if (global && chain.depth + 1 < rs.maxDepth) {
+                        // Final gathering: cosine-sampled rays, each reading the global map (which
+                        // then holds every diffuse deposit) at its first diffuse hit. Emission met
+                        // by a gather ray is direct light or a caustic, counted elsewhere.
+                        Frame frame(n);
+                        Vec3f sum(0, 0, 0);
+                        for (uint32_t g = 0; g < gatherRays; ++g) {
+                            Vec3f d = frame.toWorld(sampleCosineHemisphere(rng.uniform2()));
+                            SampledWavelengths wlg = wl;
+                            SpecularChain gc = followSpecularChain(
+                                scene, spawnRay(hit, d), wlg, rng, rs.maxDepth - chain.depth - 1);
+                            if (!gc.diffuseHit) continue;
+                            Vec3f ng = orientedNormal(gc.hit, gc.wo);
+                            RadianceEstimate e = estimateRadianceDiffuse(
+                                *global, *th.global, gc.hit.p, ng, gc.hit.material->color(), es);
+                            q.add(e);
+                            Vec3f Tg = gc.viaSpecular ? throughputRgb(sc, gc.throughput, wlg)
+                                                      : Vec3f(1, 1, 1);
+                            sum += Tg * e.radiance;
+                        }
+                        // ∫ (ρ/π) L cos dω with pdf cos/π: ρ · mean(L).
+                        indirectRgb = T * albedo * sum / float(gatherRays);
+                    }
+                    if (extraAovs && k == 0)
+                        for (Aov a : rs.aovs)
+                            if (aov[int(a)] >= 0 && a != Aov::Direct && a != Aov::Caustic &&
+                                a != Aov::Indirect && a != Aov::Specular && a != Aov::Albedo &&
+                                a != Aov::Normal)
+                                sink.addAov(size_t(aov[int(a)]),
+                                            extraAov(a, hit, n, th.caustic.get()));
+                }
+                const Vec3f directRgb = sc.toRgb(direct, wl);
+                const Vec3f one = sc.toRgb(L, wl) + directRgb + causticRgb + indirectRgb;
+                total += one, directSum += directRgb, causticSum += causticRgb;
+                indirectSum += indirectRgb;
+                if (chain.viaSpecular) specularSum += one;
+                ++traced;
+                if (!wl.spectral) break;
+                if (k == 0) ++committed;
             }
-            Vec3f directRgb = sc.toRgb(direct, wl);
-            Vec3f total = sc.toRgb(L, wl) + directRgb + causticRgb + indirectRgb;
-            sink.addSample(total);
-            if (aov[int(Aov::Direct)] >= 0) sink.addAov(size_t(aov[int(Aov::Direct)]), directRgb);
+            const float inv = 1.0f / float(traced);
+            sink.addSample(total * inv);
+            if (aov[int(Aov::Direct)] >= 0)
+                sink.addAov(size_t(aov[int(Aov::Direct)]), directSum * inv);
             if (aov[int(Aov::Caustic)] >= 0)
-                sink.addAov(size_t(aov[int(Aov::Caustic)]), causticRgb);
+                sink.addAov(size_t(aov[int(Aov::Caustic)]), causticSum * inv);
             if (aov[int(Aov::Indirect)] >= 0)
-                sink.addAov(size_t(aov[int(Aov::Indirect)]), indirectRgb);
+                sink.addAov(size_t(aov[int(Aov::Indirect)]), indirectSum * inv);
             if (aov[int(Aov::Specular)] >= 0)
-                sink.addAov(size_t(aov[int(Aov::Specular)]),
-                            chain.viaSpecular ? total : Vec3f(0, 0, 0));
-            committed += wl.spectral ? 1 : 0;
+                sink.addAov(size_t(aov[int(Aov::Specular)]), specularSum * inv);
         }
         spectralPaths.fetch_add(committed, std::memory_order_relaxed);
     });
     setSpectralPaths(stats, sc, spectralPaths.load());
+    setDispersionSplits(stats, sc, splits, spectralPaths.load());
     double dt = nowSeconds() - t0;
     uint64_t rays = scene.rayCount() - rays0;
     stats.set("phases", "render_s", dt, "s");

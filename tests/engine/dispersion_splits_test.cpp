@@ -1,0 +1,122 @@
+// Dispersion splits (render.dispersion_splits): a camera sample whose path commits to
+// wavelengths is traced again from the same random numbers for the other heroes of its set and
+// the traces averaged. The mean stays (z-test against one trace per sample), the colour noise in
+// the stone falls, and a path that never commits is traced once.
+#include "engine/render.h"
+#include "tests/engine/test_scenes.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+using namespace gpm;
+
+namespace {
+
+// A diamond ball on a grey floor under a small area light, seen from above the floor.
+SceneDesc stoneScene(IntegratorKind kind, uint32_t splits, uint64_t seed) {
+    SceneDesc s = test::baseScene(32, 24, 4);
+    s.render.integrator = kind;
+    s.render.spectral = SpectralMode::Auto;
+    s.render.dispersionSplits = splits;
+    s.render.seed = seed;
+    s.render.maxDepth = 8;
+    s.render.photons.caustic = 3000;
+    s.render.photons.global = 3000;
+    int floor = test::addMaterial(s, test::matte("floor", 0.8f));
+    int stone = test::addMaterial(s, test::diamond());
+    test::addFloor(s, 4, floor);
+    test::addSphere(s, Vec3f(0, 0.3f, 0), 0.3f, 3, stone);
+    s.lights.push_back(
+        test::areaLight(Vec3f(0.5f, 2, 0.5f), Vec3f(0.3f, 0.3f, 0), Vec3f(0, -1, 0), 20));
+    s.camera.from = Vec3f(0, 1.2f, 1.4f);
+    s.camera.to = Vec3f(0, 0.25f, 0);
+    return s;
+}
+
+struct SeedRuns {
+    std::vector<Image> images;
+    Vec3d meanFlux{0, 0, 0}, fluxStdError{0, 0, 0}; // per channel, over the seeds
+};
+
+SeedRuns runSeeds(IntegratorKind kind, uint32_t splits, int seeds) {
+    SeedRuns r;
+    std::vector<Vec3d> flux;
+    for (int k = 0; k < seeds; ++k) {
+        RenderResult out = render(stoneScene(kind, splits, 100 + uint64_t(k)));
+        EXPECT_EQ(out.stats.number("image", "nan_inf_pixels"), 0);
+        Vec3d f(0, 0, 0);
+        for (const Vec3f& p : out.image.pixels) f += Vec3d(p);
+        flux.push_back(f);
+        r.images.push_back(std::move(out.image));
+    }
+    for (const Vec3d& f : flux) r.meanFlux += f / double(seeds);
+    Vec3d ss(0, 0, 0);
+    for (const Vec3d& f : flux) {
+        const Vec3d d = f - r.meanFlux;
+        ss += Vec3d(d.x * d.x, d.y * d.y, d.z * d.z);
+    }
+    const double n = double(seeds);
+    r.fluxStdError = Vec3d(std::sqrt(ss.x / (n * (n - 1))), std::sqrt(ss.y / (n * (n - 1))),
+                           std::sqrt(ss.z / (n * (n - 1))));
+    return r;
+}
+
+// The mean over pixels of the across-seed variance of each pixel's chroma (rgb − its mean).
+double chromaNoise(const SeedRuns& r) {
+    const size_t n = r.images.size(), px = r.images[0].pixels.size();
+    double total = 0;
+    for (size_t i = 0; i < px; ++i) {
+        std::vector<Vec3d> c(n);
+        Vec3d mean(0, 0, 0);
+        for (size_t k = 0; k < n; ++k) {
+            const Vec3d p(r.images[k].pixels[i]);
+            const double m = (p.x + p.y + p.z) / 3;
+            c[k] = p - Vec3d(m, m, m);
+            mean += c[k] / double(n);
+        }
+        double ss = 0;
+        for (const Vec3d& x : c) ss += lengthSquared(x - mean);
+        total += ss / double(n - 1);
+    }
+    return total / double(px);
+}
+
+} // namespace
+
+TEST(DispersionSplits, TheMeanStaysAndTheStonesColourNoiseFalls) {
+    for (IntegratorKind kind : {IntegratorKind::Pt, IntegratorKind::Pm}) {
+        const int seeds = 8;
+        const SeedRuns one = runSeeds(kind, 1, seeds), four = runSeeds(kind, 4, seeds);
+        const double n1 = chromaNoise(one), n4 = chromaNoise(four);
+        std::printf("%s: chroma variance per pixel, 1 trace %.4g, 4 traces %.4g (ratio %.3f)\n",
+                    toString(kind), n1, n4, n4 / n1);
+        EXPECT_LT(n4, 0.4 * n1) << toString(kind);
+        // Unbiased: the image's flux per channel agrees within 4 standard errors.
+        for (int c = 0; c < 3; ++c) {
+            const double d = one.meanFlux[c] - four.meanFlux[c];
+            const double se = std::hypot(one.fluxStdError[c], four.fluxStdError[c]);
+            EXPECT_LT(std::abs(d), 4 * se + 1e-9 * one.meanFlux[c])
+                << toString(kind) << " channel " << c << ": " << one.meanFlux[c] << " vs "
+                << four.meanFlux[c];
+        }
+    }
+}
+
+TEST(DispersionSplits, OnlyCommittedSamplesAreTracedAgain) {
+    const RenderResult r = render(stoneScene(IntegratorKind::Pt, 4, 1));
+    const double committed = r.stats.number("counts", "spectral_paths");
+    EXPECT_GT(committed, 0);
+    EXPECT_LT(committed, r.stats.number("counts", "samples"));
+    EXPECT_EQ(r.stats.number("counts", "dispersion_replays"), 3 * committed);
+    // A constant-index stone never commits: splitting changes no bit.
+    SceneDesc plain = stoneScene(IntegratorKind::Pt, 4, 1), once = plain;
+    plain.materials[1] = test::glass("stone", 2.42);
+    once.materials[1] = plain.materials[1];
+    once.render.dispersionSplits = 1;
+    plain.render.spectral = once.render.spectral = SpectralMode::On;
+    const RenderResult a = render(plain), b = render(once);
+    EXPECT_EQ(a.stats.number("counts", "dispersion_replays"), 0);
+    EXPECT_TRUE(a.image.pixels == b.image.pixels);
+}
