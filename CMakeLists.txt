@@ -47,6 +47,9 @@ find_package(Threads REQUIRED)
 
 option(GPM_BUILD_TESTS "Build the test suite" ON)
 option(GPM_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+# OFF builds the libraries and tests without the `gpm` binary: the sanitizer stage of CI skips the
+# tests that drive it (scripts/test.sh), and the binary is a tenth of that build.
+option(GPM_BUILD_CLI "Build the gpm binary" ON)
 
 add_subdirectory(core)
 add_subdirectory(scenedesc)
@@ -55,7 +58,9 @@ add_subdirectory(engine)
 add_subdirectory(experiments)
 add_subdirectory(jobs)
 add_subdirectory(server)
-add_subdirectory(cli)
+if(GPM_BUILD_CLI)
+  add_subdirectory(cli)
+endif()
 
 if(GPM_BUILD_TESTS)
   enable_testing()

@@ -45,14 +45,15 @@ fi
 # servers as child processes (the sanitizers check the code they run in-process: the parser, the
 # job store, the HTTP API), and renders that take half a minute or more under ASan while unit
 # tests cover the same code (docs/robustness.md lists them with their ASan times).
-ASAN_E2E='GradeCli\.|ScaleOut\.|EndToEnd\.|GemCli\.|ValidateCli\.|MemoryLimit\.|ReproduceCommand\.|CatalogCommand\.|StudyCommand\.|RenderCommand\.|Dashboard\.'
-ASAN_HEAVY='BadMeshes\.HoledBunnyRendersFinite|TotalInternalReflection\.PhotonsTrapped|PmConsistency\.AgreesWithPathTracerAndBiasShrinks|GemCheck\.ParameterBoxCornersAreSoundOrRefused|GemCheck\.RandomProportionsAreSoundOrRefusedForTheStarRule|PhotonTracer\.TargetedCausticEmissionIsUnbiased|CausticFlux\.BrilliantFloorIntegralKeepsTheFlux|Merge\.DissertationSphereMergesInSeconds|ProgressiveConsistency\.|ProgressiveRender\.BitIdenticalForOneAndTwoThreadsWithFourPasses|PassShards\.MergedShardsAreTheSingleMachineRenderBitForBit|AdaptiveRender\.BitIdenticalForOneAndTwoThreads|AdaptiveRender\.NoisyRegionGetsTheSamples'
+ASAN_E2E='ServerAbuse\.|GradeCli\.|ScaleOut\.|EndToEnd\.|GemCli\.|ValidateCli\.|MemoryLimit\.|ReproduceCommand\.|CatalogCommand\.|StudyCommand\.|RenderCommand\.|Dashboard\.'
+ASAN_HEAVY='BadMeshes\.HoledBunnyRendersFinite|TotalInternalReflection\.PhotonsTrapped|PmConsistency\.AgreesWithPathTracerAndBiasShrinks|GemCheck\.ParameterBoxCornersAreSoundOrRefused|GemCheck\.RandomProportionsAreSoundOrRefusedForTheStarRule|PhotonTracer\.TargetedCausticEmissionIsUnbiased|CausticFlux\.BrilliantFloorIntegralKeepsTheFlux|Merge\.DissertationSphereMergesInSeconds|ProgressiveConsistency\.|ProgressiveRender\.BitIdenticalForOneAndTwoThreadsWithFourPasses|PassShards\.MergedShardsAreTheSingleMachineRenderBitForBit|AdaptiveRender\.BitIdenticalForOneAndTwoThreads|AdaptiveRender\.NoisyRegionGetsTheSamples|ExampleScenes\.EveryOneRendersALitImageSmall|StudyRun\.RowsTablesAndReport|Grade\.IdenticalForOneAndTwoThreads|OptimizeScore\.EveryScoreIsMeasuredByTheMetricsItSelects|RenderPasses\.AlternatedBandsRenderWhatOneRenderDoes'
 ASAN_SKIP="^($ASAN_E2E|$ASAN_HEAVY)"
 
 if [ "$ASAN" = 1 ]; then
   start=$(date +%s)
+  # No benchmarks and no `gpm` binary: the tests that drive it are skipped here (ASAN_E2E).
   cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Asan -DGPM_BUILD_BENCHMARKS=OFF \
-    -DCMAKE_UNITY_BUILD=ON
+    -DGPM_BUILD_CLI=OFF -DCMAKE_UNITY_BUILD=ON
   cmake --build build-asan -j2
   # Leak checking stays on; only OpenMesh's own leaks are suppressed (fuzz/lsan.supp says which).
   LSAN_OPTIONS=suppressions="$PWD/fuzz/lsan.supp" \

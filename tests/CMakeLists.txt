@@ -10,9 +10,17 @@ foreach(area sceneformat engine photon grouping experiments jobs server robustne
       PkgConfig::HTTPLIB spdlog::spdlog yaml-cpp SQLite::SQLite3 TBB::tbb)
     target_include_directories(${area}_tests PRIVATE ${PROJECT_SOURCE_DIR})
     target_compile_definitions(${area}_tests PRIVATE
-      GPM_TEST_DATA="${GPM_TEST_DATA}" GPM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-      GPM_BINARY="$<TARGET_FILE:gpm>")
-    add_dependencies(${area}_tests gpm)
+      GPM_TEST_DATA="${GPM_TEST_DATA}" GPM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    if(GPM_BUILD_CLI)
+      target_compile_definitions(${area}_tests PRIVATE GPM_BINARY="$<TARGET_FILE:gpm>")
+      add_dependencies(${area}_tests gpm)
+    else()
+      # Tests that run the binary fail clearly (they are skipped where it is not built).
+      target_compile_definitions(${area}_tests PRIVATE GPM_BINARY="gpm-not-built")
+    endif()
+    # Under the sanitizers the tests' own code is compiled unoptimised: it halves their compile
+    # time, the bulk of that build, while the code they exercise keeps -O1.
+    target_compile_options(${area}_tests PRIVATE $<$<CONFIG:Asan>:-O0>)
     gtest_discover_tests(${area}_tests DISCOVERY_TIMEOUT 60
       PROPERTIES LABELS ${area} ENVIRONMENT "GPM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
   endif()
