@@ -12,6 +12,7 @@
 #include "engine/photon_map/pixel_reuse.h"
 #include "engine/scene/scene.h"
 #include "sceneformat/parser.h"
+#include "tests/grouping/traced_caustic.h"
 
 #include <benchmark/benchmark.h>
 
@@ -71,12 +72,7 @@ struct BrilliantMaps {
         SpectralContext sc;
         sc.mode = ColorMode::Spectral; // what `spectral: auto` picks for the dispersive diamond
         scene = std::make_unique<Scene>(desc, sc);
-        PhotonTracerSettings st;
-        st.causticTarget = desc.render.photons.caustic;
-        st.maxDepth = desc.render.maxDepth;
-        st.seed = desc.render.seed;
-        st.recordHistories = true;
-        PhotonPassResult pass = tracePhotons(*scene, st, RenderControl{});
+        PhotonPassResult pass = gpm::testing::traceCausticWithHistories(*scene, desc);
         buildGroupedMap(pass.caustic, *scene, desc.render.grouping, RenderControl{}, gm,
                         desc.render.photons.nearest);
         tree = std::make_unique<PhotonKdTree>(std::move(pass.caustic.photons));

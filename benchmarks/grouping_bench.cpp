@@ -1,11 +1,19 @@
-// Grouping benchmarks: clustering 1M photon histories (target: well under 0.2 s).
+// Grouping benchmarks: clustering 1M photon histories (target: well under 0.2 s), merging, group
+// queries and estimates, and the diamond's group build on one thread against all of them.
 #include "engine/grouping/cluster.h"
 #include "engine/grouping/grouped_map.h"
 #include "engine/grouping/merge.h"
+#include "engine/integrators/gpm/gpm_integrator.h"
+#include "sceneformat/parser.h"
 #include "tests/grouping/test_meshes.h"
+#include "tests/grouping/traced_caustic.h"
 
 #include <benchmark/benchmark.h>
+#include <tbb/task_arena.h>
 
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
 #include <random>
 
 using namespace gpm;
@@ -178,5 +186,75 @@ static void BM_EstimateGroupedVsPlain(benchmark::State& state) {
     state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_EstimateGroupedVsPlain)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Unit(benchmark::kMicrosecond);
+
+// The diamond test's caustic map (scenes/brilliant.yaml, 1M photons; GPM_BENCH_CAUSTIC overrides
+// the count), traced and clustered once: GroupedPhotonMap::build (the render's
+// grouping.caustic_group_build_s) in an arena of Arg threads (0: every core), the same photons
+// for each, so one run prints the serial and the parallel build side by side.
+namespace {
+struct BrilliantCaustic {
+    std::unique_ptr<Scene> scene;
+    SceneDesc desc;
+    PhotonPassResult pass;
+    HistorySet histories;
+    std::vector<Vec3f> normals;
+    MergeResult merge;
+    BrilliantCaustic() {
+        SceneParseResult r = parseSceneFile(std::string(GPM_SOURCE_DIR) + "/scenes/brilliant.yaml");
+        if (!r.ok()) {
+            std::fprintf(stderr, "grouping_bench: scenes/brilliant.yaml does not parse\n");
+            std::exit(1);
+        }
+        desc = *r.scene;
+        if (const char* env = std::getenv("GPM_BENCH_CAUSTIC"))
+            desc.render.photons.caustic = uint32_t(std::atol(env));
+        SpectralContext sc;
+        sc.mode = ColorMode::Spectral; // what `spectral: auto` picks for the dispersive diamond
+        scene = std::make_unique<Scene>(desc, sc);
+        pass = gpm::testing::traceCausticWithHistories(*scene, desc);
+        histories = receiverSidedHistories(pass.caustic, facetNormals(*scene), normals);
+        MergeOptions mo;
+        const GroupingSettings& gs = desc.render.grouping;
+        mo.minPhotons = std::max<uint32_t>(1, gs.minPhotons);
+        mo.validFraction = gs.validFraction;
+        mo.simplifyStep = gs.simplifyStep;
+        merge = clusterAndMerge(histories, specularMeshes(*scene), scene->facetCount(), mo);
+    }
+    static const BrilliantCaustic& get() {
+        static const BrilliantCaustic c;
+        return c;
+    }
+};
+} // namespace
+
+static void BM_BrilliantGroupBuild(benchmark::State& state) {
+    const BrilliantCaustic& b = BrilliantCaustic::get();
+    const int threads =
+        state.range(0) > 0 ? int(state.range(0)) : tbb::this_task_arena::max_concurrency();
+    tbb::task_arena arena(threads);
+    GroupMapSettings ms;
+    ms.boundaryM = b.desc.render.grouping.boundaryM;
+    ms.sharedMinPhotons = b.desc.render.photons.nearest;
+    size_t groups = 0;
+    for (auto _ : state) {
+        GroupedPhotonMap map;
+        arena.execute([&] {
+            map.build(b.pass.caustic.photons, b.normals, b.merge.clustering,
+                      b.pass.caustic.powerScale, ms);
+        });
+        groups = map.groups().size();
+        benchmark::DoNotOptimize(groups);
+    }
+    state.counters["threads"] = threads;
+    state.counters["photons"] = double(b.pass.caustic.photons.size());
+    state.counters["valid_groups"] = double(groups);
+}
+BENCHMARK(BM_BrilliantGroupBuild)
+    ->Arg(1)
+    ->Arg(0)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime() // CPU over all threads beside the wall time
+    ->UseRealTime()
+    ->Iterations(5);
 
 BENCHMARK_MAIN();

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numeric>
 
 namespace gpm {
@@ -475,6 +476,19 @@ double GroupBoundary::kernelMass2d(Vec2f q, float r, const RadialPoly& k, bool q
     // Every edge's angle sums to 2π × the winding number; the crossing ones were replaced above.
     const double mass = (2 * kPi * double(winding) + sum) / (2 * kPi);
     return std::clamp(mass, 0.0, 1.0);
+}
+
+bool GroupBoundary::sameAs(const GroupBoundary& o) const {
+    auto bits = [](const auto& a, const auto& b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+    auto same = [](const auto& a, const auto& b) {
+        return a.size() == b.size() &&
+               (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0);
+    };
+    return m_kind == o.m_kind && bits(m_plane, o.m_plane) && m_pivot == o.m_pivot &&
+           same(m_v, o.m_v) && same(m_bins, o.m_bins) && bits(m_angle0, o.m_angle0) &&
+           bits(m_cos0, o.m_cos0) && bits(m_sin0, o.m_sin0) && bits(m_window, o.m_window) &&
+           bits(m_eps, o.m_eps) && bits(m_a, o.m_a) && bits(m_b, o.m_b) &&
+           bits(m_halfWidth, o.m_halfWidth);
 }
 
 uint32_t GroupBoundary::concaveGaps() const {

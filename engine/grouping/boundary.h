@@ -72,6 +72,8 @@ public:
     // the edge's length; m_eps is 1e-6 of that scale, so twice it covers any edge, however short.
     float edgeTolerance() const { return 2 * m_eps; }
     uint32_t concaveGaps() const;
+    // Bit for bit the same boundary (plane, vertices, sector bins, tolerances).
+    bool sameAs(const GroupBoundary& o) const;
     size_t memoryBytes() const {
         return m_v.capacity() * sizeof(Vert) + m_bins.capacity() * sizeof(uint32_t);
     }

@@ -6,6 +6,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 
 namespace gpm {
 
@@ -19,9 +22,93 @@ double segmentDistance2(Vec2f a, Vec2f b, Vec2f q) {
     double dx = wx - t * ex, dy = wy - t * ey;
     return dx * dx + dy * dy;
 }
+
+// A group's outline edges for the grid's classification, with a box over each run of
+// kGridEdgeRun consecutive edges: a cell centre skips a run whose box lies provably beyond both
+// the nearest edge found so far and the reach, so it finds what a scan of every edge finds.
+constexpr uint32_t kGridEdgeRun = 16;
+struct GridEdgeRuns {
+    // An edge a-b as segmentDistance2 computes with it (the same doubles, made once).
+    struct Edge {
+        double ax, ay, ex, ey, ee;
+    };
+    std::vector<Vec2f> loop;
+    std::vector<Edge> edges;
+    std::vector<float> box;    // per run: x0, y0, x1, y1 over its edges' endpoints
+    std::vector<double> diag2; // per run: its box's squared diagonal
+    explicit GridEdgeRuns(std::vector<Vec2f> outline) : loop(std::move(outline)) {
+        const size_t n = loop.size();
+        edges.resize(n);
+        for (size_t i = 0; i < n; ++i) {
+            const Vec2f a = loop[i], b = loop[i + 1 < n ? i + 1 : 0];
+            const double ex = double(b.x) - a.x, ey = double(b.y) - a.y;
+            edges[i] = {a.x, a.y, ex, ey, ex * ex + ey * ey};
+        }
+        for (size_t r0 = 0; r0 < n; r0 += kGridEdgeRun) {
+            float x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY;
+            for (size_t i = r0; i < std::min(n, r0 + kGridEdgeRun) + 1; ++i) {
+                const Vec2f v = loop[i < n ? i : 0]; // edge i ends at vertex i + 1 (cyclic)
+                x0 = std::min(x0, v.x), y0 = std::min(y0, v.y);
+                x1 = std::max(x1, v.x), y1 = std::max(y1, v.y);
+            }
+            box.insert(box.end(), {x0, y0, x1, y1});
+            const double dx = double(x1) - x0, dy = double(y1) - y0;
+            diag2.push_back(dx * dx + dy * dy);
+        }
+    }
+    size_t runs() const { return diag2.size(); }
+    // segmentDistance2(loop[i], loop[i + 1], q), bit for bit.
+    double edge2(size_t i, Vec2f q) const {
+        const Edge& e = edges[i];
+        const double wx = double(q.x) - e.ax, wy = double(q.y) - e.ay;
+        const double num = wx * e.ex + wy * e.ey;
+        const double t = !(e.ee > 0) || num <= 0 ? 0.0 : num >= e.ee ? 1.0 : num / e.ee;
+        const double dx = wx - t * e.ex, dy = wy - t * e.ey;
+        return dx * dx + dy * dy;
+    }
+    // The squared distance from q to the outline, and in `near` (ascending) the edges within
+    // reach2 of q. A run is skipped only when its box's distance, less a bound far above the
+    // double rounding of segmentDistance2 (relative 1e-9, plus 1e-9 of the box's diagonal), still
+    // exceeds both the nearest edge found and reach2: none of its edges could change either.
+    double nearest(Vec2f q, double reach2, std::vector<uint32_t>& near, std::vector<double>& lb,
+                   bool exhaustive) const {
+        near.clear();
+        double best2 = INFINITY;
+        const size_t n = loop.size(), runCount = runs();
+        auto scan = [&](size_t r, bool record) {
+            for (size_t i = r * kGridEdgeRun; i < std::min(n, (r + 1) * kGridEdgeRun); ++i) {
+                const double d2 =
+                    exhaustive ? segmentDistance2(loop[i], loop[(i + 1) % n], q) : edge2(i, q);
+                best2 = std::min(best2, d2);
+                if (record && d2 <= reach2) near.push_back(uint32_t(i));
+            }
+        };
+        if (exhaustive || runCount < 3) {
+            for (size_t r = 0; r < runCount; ++r) scan(r, true);
+            return best2;
+        }
+        lb.resize(runCount);
+        size_t first = 0;
+        for (size_t r = 0; r < runCount; ++r) {
+            const float* b = &box[4 * r];
+            const double dx = std::max({0.0, double(b[0]) - q.x, double(q.x) - b[2]});
+            const double dy = std::max({0.0, double(b[1]) - q.y, double(q.y) - b[3]});
+            lb[r] = dx * dx + dy * dy;
+            if (lb[r] < lb[first]) first = r;
+        }
+        scan(first, false); // the likeliest nearest run first: a tight bound for the others
+        for (size_t r = 0; r < runCount; ++r) {
+            const double bound = std::max(best2, reach2);
+            if (lb[r] * (1 - 1e-9) - 1e-9 * diag2[r] > bound) continue;
+            scan(r, true);
+        }
+        return best2;
+    }
+};
 } // namespace
 
-void GroupGrid::build(std::span<const PhotonGroup> groups, uint32_t cellsPerGroup) {
+void GroupGrid::build(std::span<const PhotonGroup> groups, uint32_t cellsPerGroup,
+                      bool exhaustiveEdges) {
     m_cellStart.clear(), m_cellGroups.clear(), m_cellInner.clear();
     m_subIn.clear(), m_subOut.clear();
     if (groups.empty()) return;
@@ -86,7 +173,6 @@ void GroupGrid::build(std::span<const PhotonGroup> groups, uint32_t cellsPerGrou
     // in this cell), or across it (kept, tested). The margins exceed the boundary test's own
     // tolerances, so a dropped or "inside" entry gives the same answer the test would.
     m_cellInner.assign(m_cellGroups.size(), -1.0f);
-    constexpr float kOutside = -2.0f;
     Vec3f cellSize;
     for (int a = 0; a < 3; ++a) cellSize[a] = m_gridInv[a] > 0 ? 1.0f / m_gridInv[a] : 0.0f;
     const float halfDiag = 0.5f * length(cellSize);
@@ -117,93 +203,15 @@ void GroupGrid::build(std::span<const PhotonGroup> groups, uint32_t cellsPerGrou
                         cellSize.z / float(m_sub[2]));
     const float subHalfDiag = 0.5f * length(subSize);
     m_subIn.assign(m_cellGroups.size(), 0), m_subOut.assign(m_cellGroups.size(), 0);
-    tbb::parallel_for(
-        tbb::blocked_range<uint32_t>(0, uint32_t(groups.size()), 8), [&](const auto& r) {
-            for (uint32_t gi = r.begin(); gi != r.end(); ++gi) {
-                const PhotonGroup& g = groups[gi];
-                if (g.boundary.kind() == GroupBoundary::Kind::Empty) continue;
-                const std::vector<Vec2f> loop = g.boundary.outline();
-                if (loop.size() < 3) continue;
-                const BoundaryPlane& pl = g.boundary.plane();
-                const float eps = g.boundary.tolerance();
-                const float edgeTol = g.boundary.edgeTolerance();
-                float reach = 0;
-                for (size_t i = 0; i < loop.size(); ++i)
-                    reach = std::max(reach, std::sqrt(dot(loop[i], loop[i])));
-                const float margin =
-                    4 * std::max(edgeTol, 1e-5f * reach + eps) + 1e-5f * (halfDiag + reach);
-                // How far a cell's (sub-cell's) points project from its centre's projection onto
-                // the group's plane: the largest projected corner offset (a floor's cells project
-                // to their x-z square, whatever their height).
-                auto projectedHalf = [&](const Vec3f& size) {
-                    float m2 = 0;
-                    for (int k = 0; k < 8; ++k) {
-                        const Vec3f d((k & 1 ? 0.5f : -0.5f) * size.x,
-                                      (k & 2 ? 0.5f : -0.5f) * size.y,
-                                      (k & 4 ? 0.5f : -0.5f) * size.z);
-                        const float dn = dot(d, pl.n);
-                        m2 = std::max(m2, dot(d, d) - dn * dn);
-                    }
-                    return std::sqrt(std::max(m2, 0.0f)) * (1 + 1e-5f);
-                };
-                const float cellHalf = std::min(halfDiag, projectedHalf(cellSize));
-                const float subHalf = std::min(subHalfDiag, projectedHalf(subSize));
-                std::vector<uint32_t> near;
-                forCells(g, [&](size_t c) {
-                    uint32_t x = uint32_t(c % size_t(m_res[0]));
-                    uint32_t y = uint32_t((c / size_t(m_res[0])) % size_t(m_res[1]));
-                    uint32_t z = uint32_t(c / (size_t(m_res[0]) * size_t(m_res[1])));
-                    Vec3f cmin = lo + Vec3f(float(x) * cellSize.x, float(y) * cellSize.y,
-                                            float(z) * cellSize.z);
-                    Vec2f q = pl.project(cmin + cellSize * 0.5f);
-                    // Distance to the outline, and the edges that come near the cell's disk.
-                    near.clear();
-                    double best2 = INFINITY;
-                    const double reach2 = double(cellHalf + margin) * double(cellHalf + margin);
-                    for (uint32_t i = 0; i < loop.size(); ++i) {
-                        double d2 = segmentDistance2(loop[i], loop[(i + 1) % loop.size()], q);
-                        best2 = std::min(best2, d2);
-                        if (d2 <= reach2) near.push_back(i);
-                    }
-                    float dist = float(std::sqrt(best2));
-                    bool in = g.boundary.contains2d(q);
-                    float cls = -1.0f;
-                    if (in && dist - cellHalf - margin >= 0)
-                        cls = dist - cellHalf - margin;
-                    else if (!in && dist > cellHalf + margin)
-                        cls = kOutside;
-                    auto first = m_cellGroups.begin() + m_cellStart[c];
-                    auto last = m_cellGroups.begin() + m_cellStart[c + 1];
-                    auto it = std::lower_bound(first, last, gi);
-                    if (it == last || *it != gi) return;
-                    const size_t entry = size_t(it - m_cellGroups.begin());
-                    m_cellInner[entry] = cls;
-                    if (cls != -1.0f) return;
-                    // Across: classify the sub-cells the same way, against the near edges only (an
-                    // edge farther than the cell's disk is farther than any sub-cell's).
-                    uint64_t subIn = 0, subOut = 0;
-                    for (uint32_t k = 0; k < m_subCount; ++k) {
-                        uint32_t sx = k % m_sub[0], sy = (k / m_sub[0]) % m_sub[1],
-                                 sz = k / (m_sub[0] * m_sub[1]);
-                        Vec3f sc = cmin + Vec3f((float(sx) + 0.5f) * subSize.x,
-                                                (float(sy) + 0.5f) * subSize.y,
-                                                (float(sz) + 0.5f) * subSize.z);
-                        Vec2f qs = pl.project(sc);
-                        double b2 = INFINITY;
-                        for (uint32_t i : near)
-                            b2 = std::min(
-                                b2, segmentDistance2(loop[i], loop[(i + 1) % loop.size()], qs));
-                        float ds = float(std::sqrt(b2));
-                        bool ins = g.boundary.contains2d(qs);
-                        if (ins && ds - subHalf - margin >= 0)
-                            subIn |= uint64_t(1) << k;
-                        else if (!ins && ds > subHalf + margin)
-                            subOut |= uint64_t(1) << k;
-                    }
-                    m_subIn[entry] = subIn, m_subOut[entry] = subOut;
-                });
-            }
-        });
+    // Each entry is a function of its group and cell alone, written to its own slot: the same
+    // grid for any thread count. Parallel over groups, and over a large group's rows of cells (a
+    // floor-wide beam spans thousands of cells; it would otherwise run on one thread).
+    const CellFrame frame{lo, cellSize, halfDiag, subSize, subHalfDiag};
+    tbb::parallel_for(tbb::blocked_range<uint32_t>(0, uint32_t(groups.size()), 1),
+                      [&](const auto& r) {
+                          for (uint32_t gi = r.begin(); gi != r.end(); ++gi)
+                              classifyGroup(groups[gi], gi, frame, exhaustiveEdges);
+                      });
     // Drop the wholly-outside entries (lists stay ascending).
     size_t w = 0;
     for (size_t c = 0; c < cells; ++c) {
@@ -221,6 +229,115 @@ void GroupGrid::build(std::span<const PhotonGroup> groups, uint32_t cellsPerGrou
     m_cellInner.resize(w), m_cellInner.shrink_to_fit();
     m_subIn.resize(w), m_subIn.shrink_to_fit();
     m_subOut.resize(w), m_subOut.shrink_to_fit();
+}
+
+void GroupGrid::classifyGroup(const PhotonGroup& g, uint32_t gi, const CellFrame& f,
+                              bool exhaustiveEdges) {
+    if (g.boundary.kind() == GroupBoundary::Kind::Empty) return;
+    const GridEdgeRuns edges(g.boundary.outline());
+    const std::vector<Vec2f>& loop = edges.loop;
+    if (loop.size() < 3) return;
+    const BoundaryPlane& pl = g.boundary.plane();
+    const float eps = g.boundary.tolerance();
+    const float edgeTol = g.boundary.edgeTolerance();
+    float reach = 0;
+    for (size_t i = 0; i < loop.size(); ++i)
+        reach = std::max(reach, std::sqrt(dot(loop[i], loop[i])));
+    const float margin = 4 * std::max(edgeTol, 1e-5f * reach + eps) + 1e-5f * (f.halfDiag + reach);
+    // How far a cell's (sub-cell's) points project from its centre's projection onto the group's
+    // plane: the largest projected corner offset (a floor's cells project to their x-z square,
+    // whatever their height).
+    auto projectedHalf = [&](const Vec3f& size) {
+        float m2 = 0;
+        for (int k = 0; k < 8; ++k) {
+            const Vec3f d((k & 1 ? 0.5f : -0.5f) * size.x, (k & 2 ? 0.5f : -0.5f) * size.y,
+                          (k & 4 ? 0.5f : -0.5f) * size.z);
+            const float dn = dot(d, pl.n);
+            m2 = std::max(m2, dot(d, d) - dn * dn);
+        }
+        return std::sqrt(std::max(m2, 0.0f)) * (1 + 1e-5f);
+    };
+    const float cellHalf = std::min(f.halfDiag, projectedHalf(f.cellSize));
+    const float subHalf = std::min(f.subHalfDiag, projectedHalf(f.subSize));
+    const double reach2 = double(cellHalf + margin) * double(cellHalf + margin);
+    int c0[3], c1[3];
+    for (int a = 0; a < 3; ++a) {
+        c0[a] = std::clamp(int((g.boxMin[a] - f.lo[a]) * m_gridInv[a]), 0, m_res[a] - 1);
+        c1[a] = std::clamp(int((g.boxMax[a] - f.lo[a]) * m_gridInv[a]), 0, m_res[a] - 1);
+    }
+    const size_t nx = size_t(c1[0] - c0[0] + 1), ny = size_t(c1[1] - c0[1] + 1);
+    const size_t rows = ny * size_t(c1[2] - c0[2] + 1);
+    auto cell = [&](int x, int y, int z, std::vector<uint32_t>& near, std::vector<double>& lb) {
+        const size_t c = size_t((z * m_res[1] + y) * m_res[0] + x);
+        const auto first = m_cellGroups.begin() + m_cellStart[c];
+        const auto last = m_cellGroups.begin() + m_cellStart[c + 1];
+        const auto it = std::lower_bound(first, last, gi);
+        if (it == last || *it != gi) return;
+        const size_t entry = size_t(it - m_cellGroups.begin());
+        const Vec3f cmin =
+            f.lo + Vec3f(float(x) * f.cellSize.x, float(y) * f.cellSize.y, float(z) * f.cellSize.z);
+        const Vec2f q = pl.project(cmin + f.cellSize * 0.5f);
+        // Distance to the outline, and the edges that come near the cell's disk.
+        const float dist = float(std::sqrt(edges.nearest(q, reach2, near, lb, exhaustiveEdges)));
+        const bool in = g.boundary.contains2d(q);
+        float cls = -1.0f;
+        if (in && dist - cellHalf - margin >= 0)
+            cls = dist - cellHalf - margin;
+        else if (!in && dist > cellHalf + margin)
+            cls = kOutside;
+        m_cellInner[entry] = cls;
+        if (cls != -1.0f) return;
+        // Across: classify the sub-cells the same way, against the near edges only (an edge
+        // farther than the cell's disk is farther than any sub-cell's). Both tests are monotone
+        // in the distance, so the nearest edge passes one exactly when every edge does: an edge
+        // failing both decides "across" without the boundary test. Away from the tests' common
+        // threshold (relative 1e-4, far beyond float rounding) the squared distance alone
+        // decides them; near it the distance is rounded as the tests round it.
+        uint64_t subIn = 0, subOut = 0;
+        const double tt = double(subHalf + margin) * double(subHalf + margin);
+        const double passAll = tt * (1 + 1e-4), failAll = tt * (1 - 1e-4);
+        for (uint32_t k = 0, sx = 0, sy = 0, sz = 0; k < m_subCount; ++k) {
+            if (k > 0 && ++sx == m_sub[0]) // k = sx + m_sub[0] (sy + m_sub[1] sz), no division
+                if (sx = 0; ++sy == m_sub[1]) sy = 0, ++sz;
+            const Vec3f sc =
+                cmin + Vec3f((float(sx) + 0.5f) * f.subSize.x, (float(sy) + 0.5f) * f.subSize.y,
+                             (float(sz) + 0.5f) * f.subSize.z);
+            const Vec2f qs = pl.project(sc);
+            bool allIn = true, allOut = true;
+            for (uint32_t i : near) {
+                const double d2 = edges.edge2(i, qs);
+                if (d2 > passAll) continue;
+                if (d2 < failAll) {
+                    allIn = allOut = false;
+                    break;
+                }
+                const float ds = float(std::sqrt(d2));
+                allIn = allIn && ds - subHalf - margin >= 0;
+                allOut = allOut && ds > subHalf + margin;
+                if (!allIn && !allOut) break;
+            }
+            if (!allIn && !allOut) continue;
+            const bool ins = g.boundary.contains2d(qs);
+            if (ins && allIn)
+                subIn |= uint64_t(1) << k;
+            else if (!ins && allOut)
+                subOut |= uint64_t(1) << k;
+        }
+        m_subIn[entry] = subIn, m_subOut[entry] = subOut;
+    };
+    auto rowRange = [&](size_t r0, size_t r1) {
+        std::vector<uint32_t> near;
+        std::vector<double> lb;
+        for (size_t row = r0; row < r1; ++row) {
+            const int y = c0[1] + int(row % ny), z = c0[2] + int(row / ny);
+            for (int x = c0[0]; x <= c1[0]; ++x) cell(x, y, z, near, lb);
+        }
+    };
+    if (nx * rows >= 512 && rows > 1)
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, rows, 1),
+                          [&](const auto& r) { rowRange(r.begin(), r.end()); });
+    else
+        rowRange(0, rows);
 }
 
 bool GroupGrid::cellOf(const Vec3f& p, uint32_t& cell, uint32_t* sub) const {
@@ -287,6 +404,20 @@ void GroupGrid::struckGroups(const GroupFilter& filter, const Vec3f& p, const Ve
     if (maxInner) *maxInner = inner;
     if (innerGroup) *innerGroup = innerG;
     GroupFilter::count(counters, tally, visited, out.size());
+}
+
+bool GroupGrid::sameAs(const GroupGrid& o) const {
+    auto same = [](const auto& a, const auto& b) {
+        return a.size() == b.size() &&
+               (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0);
+    };
+    return std::memcmp(&m_gridMin, &o.m_gridMin, sizeof m_gridMin) == 0 &&
+           std::memcmp(&m_gridInv, &o.m_gridInv, sizeof m_gridInv) == 0 &&
+           std::memcmp(m_res, o.m_res, sizeof m_res) == 0 &&
+           std::memcmp(m_sub, o.m_sub, sizeof m_sub) == 0 && m_subCount == o.m_subCount &&
+           same(m_cellStart, o.m_cellStart) && same(m_cellGroups, o.m_cellGroups) &&
+           same(m_cellInner, o.m_cellInner) && same(m_subIn, o.m_subIn) &&
+           same(m_subOut, o.m_subOut);
 }
 
 size_t GroupGrid::insideEntries() const {

@@ -114,7 +114,12 @@ class GroupGrid {
 public:
     // About cellsPerGroup cells per group (finer cells hold fewer groups' entries, more of them
     // wholly inside). Reads the groups' boxes (setAcceptBox), boundaries and photon counts.
-    void build(std::span<const PhotonGroup> groups, uint32_t cellsPerGroup);
+    // Parallel, the same grid for any thread count. exhaustiveEdges: classify each entry against
+    // every outline edge instead of skipping runs of far edges (the reference; the same grid).
+    void build(std::span<const PhotonGroup> groups, uint32_t cellsPerGroup,
+               bool exhaustiveEdges = false);
+    // Bit for bit the same cells, entries, classifications and sub-cell masks.
+    bool sameAs(const GroupGrid& o) const;
     // The GroupIndex query. It may also return, in *maxInner, the largest distance by which p is
     // known to lie inside a struck group's boundary (from the per-cell classification; 0 if none;
     // a kernel disk of smaller radius is then wholly covered), in *innerGroup the group p lies
@@ -143,6 +148,17 @@ public:
 private:
     // The cell holding p and (optionally) p's sub-cell index within it.
     bool cellOf(const Vec3f& p, uint32_t& cell, uint32_t* sub = nullptr) const;
+    // The grid's origin and cell sizes, as build() classifies with them.
+    struct CellFrame {
+        Vec3f lo, cellSize;
+        float halfDiag;
+        Vec3f subSize;
+        float subHalfDiag;
+    };
+    // Classifies group gi's entries (m_cellInner, m_subIn, m_subOut); parallel over its rows of
+    // cells when it spans many.
+    void classifyGroup(const PhotonGroup& g, uint32_t gi, const CellFrame& f, bool exhaustiveEdges);
+    static constexpr float kOutside = -2.0f; // an entry's class while building: wholly outside
     Vec3f m_gridMin{0, 0, 0}, m_gridInv{0, 0, 0};
     int m_res[3] = {0, 0, 0};
     // Cell c's entries: m_cellGroups[m_cellStart[c] .. m_cellStart[c+1]).

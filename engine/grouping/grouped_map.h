@@ -177,6 +177,9 @@ public:
     const GroupFilter& filter() const { return m_filter; }
     const GroupGrid& grid() const { return m_grid; }
     const GroupCentreTree& centreTree() const { return m_centreTree; }
+    // The shared tree of the large groups' photons and the group of each of its slots.
+    const PhotonKdTree& sharedTree() const { return m_shared; }
+    const std::vector<uint32_t>& slotGroups() const { return m_slotGroup; }
 
     // Flux per unit boundary area of each group (relative power units), for region().
     const std::vector<float>& groupDensities() const { return m_density; }

@@ -9,6 +9,7 @@
 #include "engine/photon_map/photon_tracer.h"
 #include "engine/scene/scene.h"
 #include "tests/grouping/test_photons.h"
+#include "tests/grouping/traced_caustic.h"
 #include "tests/photon/pm_scenes.h"
 
 #include <gtest/gtest.h>
@@ -189,12 +190,7 @@ TEST(GroupIndex, AllIndexesReturnTheSameGroupsOnAGlassSphereCaustic) {
                                "photons: {caustic: 20000, global: 0, nearest: 50}"));
     ASSERT_FALSE(desc.objects.empty());
     Scene scene(desc, SpectralContext{});
-    PhotonTracerSettings st;
-    st.causticTarget = desc.render.photons.caustic;
-    st.maxDepth = desc.render.maxDepth;
-    st.seed = desc.render.seed;
-    st.recordHistories = true;
-    const PhotonPassResult pass = tracePhotons(scene, st, RenderControl{});
+    const PhotonPassResult pass = gpm::testing::traceCausticWithHistories(scene, desc);
     GroupedPhotonMap map;
     buildGroupedMap(pass.caustic, scene, desc.render.grouping, RenderControl{}, map,
                     desc.render.photons.nearest);
