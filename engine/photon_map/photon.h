@@ -3,66 +3,13 @@
 #pragma once
 
 #include "core/math.h"
+#include "engine/photon_map/half.h"
 
 #include <cstdint>
 #include <cstring>
 #include <vector>
 
 namespace gpm {
-
-// IEEE binary16 conversion (round to nearest even, subnormals kept, overflow to inf). Photon power
-// is stored relative to its map's power scale, so values sit near 1 and half precision (11-bit
-// mantissa, 0.05 % relative error) is far below Monte Carlo noise.
-inline uint16_t floatToHalf(float f) {
-    uint32_t x;
-    std::memcpy(&x, &f, 4);
-    uint32_t sign = (x >> 16) & 0x8000u;
-    uint32_t absx = x & 0x7fffffffu;
-    if (absx >= 0x7f800000u) return uint16_t(sign | 0x7c00u | (absx > 0x7f800000u ? 0x200u : 0u));
-    if (absx >= 0x477ff000u) return uint16_t(sign | 0x7c00u); // rounds to >= 65520: inf
-    if (absx < 0x38800000u) {                                 // below the smallest normal half
-        if (absx < 0x33000000u) return uint16_t(sign);        // < 2^-25: rounds to zero
-        uint32_t e = absx >> 23;
-        uint32_t m = (absx & 0x7fffffu) | 0x800000u;
-        uint32_t shift = 126 - e; // 14..24
-        uint32_t h = m >> shift;
-        uint32_t rem = m & ((1u << shift) - 1);
-        uint32_t half = 1u << (shift - 1);
-        if (rem > half || (rem == half && (h & 1u))) ++h;
-        return uint16_t(sign | h);
-    }
-    uint32_t h = ((absx >> 13) - (112u << 10));
-    uint32_t rem = absx & 0x1fffu;
-    if (rem > 0x1000u || (rem == 0x1000u && (h & 1u))) ++h;
-    return uint16_t(sign | h);
-}
-
-inline float halfToFloat(uint16_t h) {
-    uint32_t sign = uint32_t(h & 0x8000u) << 16;
-    uint32_t e = (h >> 10) & 0x1fu;
-    uint32_t m = h & 0x3ffu;
-    uint32_t x;
-    if (e == 0) {
-        if (m == 0) {
-            x = sign;
-        } else { // subnormal half: normalise
-            int shift = 0;
-            while (!(m & 0x400u)) {
-                m <<= 1;
-                ++shift;
-            }
-            m &= 0x3ffu;
-            x = sign | (uint32_t(113 - shift) << 23) | (m << 13);
-        }
-    } else if (e == 31) {
-        x = sign | 0x7f800000u | (m << 13);
-    } else {
-        x = sign | ((e + 112u) << 23) | (m << 13);
-    }
-    float f;
-    std::memcpy(&f, &x, 4);
-    return f;
-}
 
 // Octahedral unit-vector encoding, 2 x 16-bit snorm (Cigolle et al. 2014); max error ~1e-4 rad.
 inline uint32_t encodeOctahedral(const Vec3f& v) {
@@ -121,13 +68,11 @@ struct Photon {
 
     Vec3f incident() const { return decodeOctahedral(direction); }
     Vec3f relativePower() const {
-        return {halfToFloat(power[0]), halfToFloat(power[1]), halfToFloat(power[2])};
+        Vec3f p;
+        halvesToFloats3(power, &p.x);
+        return p;
     }
-    void setRelativePower(const Vec3f& p) {
-        power[0] = floatToHalf(p.x);
-        power[1] = floatToHalf(p.y);
-        power[2] = floatToHalf(p.z);
-    }
+    void setRelativePower(const Vec3f& p) { floatsToHalves3(&p.x, power); }
     int axis() const { return depthAxis & 3; }
     int depth() const { return depthAxis >> 2; }
     void setAxis(int a) { depthAxis = uint8_t((depthAxis & ~3u) | unsigned(a & 3)); }
