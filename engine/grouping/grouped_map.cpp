@@ -95,7 +95,10 @@ void GroupedPhotonMap::build(std::span<const Photon> photons, std::span<const Ve
         }
     m_absorbed.clear();
     // The group index: the groups' accept boxes and hot test data, the centre tree, the grid.
-    for (PhotonGroup& g : m_groups) setAcceptBox(g, settings.planeTolerance);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, m_groups.size(), 64), [&](const auto& r) {
+        for (size_t g = r.begin(); g != r.end(); ++g)
+            setAcceptBox(m_groups[g], settings.planeTolerance);
+    });
     m_filter.build(m_groups, settings.planeTolerance, settings.minNormalCos);
     m_groupPhotons.resize(m_groups.size());
     for (size_t i = 0; i < m_groups.size(); ++i)
@@ -172,33 +175,41 @@ void GroupedPhotonMap::buildShared() {
     // Groups of at most sharedMinPhotons photons stay out: the render path estimates them alone
     // (flat) and never searches them, and the filtered search would have to step over their
     // photons near a query.
-    size_t total = 0;
+    // Each group's photons go to the slots after the earlier groups' (a prefix sum), so they
+    // are copied in parallel into the order a serial loop would give.
+    std::vector<size_t> start(m_groups.size() + 1, 0);
     for (uint32_t g = 0; g < m_groups.size(); ++g)
-        if (inShared(g)) total += m_groups[g].tree.size();
-    std::vector<Photon> all;
-    std::vector<uint32_t> index, group;
-    all.reserve(total), index.reserve(total), group.reserve(total);
-    for (uint32_t g = 0; g < m_groups.size(); ++g) {
-        if (!inShared(g)) continue;
-        for (const Photon& ph : m_groups[g].tree.photons()) {
-            Photon t = ph;
-            index.push_back(t.index);
-            group.push_back(g);
-            t.index = uint32_t(all.size());
-            all.push_back(t);
-        }
-    }
+        start[g + 1] = start[g] + (inShared(g) ? m_groups[g].tree.size() : 0);
+    const size_t total = start.back();
+    std::vector<Photon> all(total);
+    std::vector<uint32_t> index(total), group(total);
+    tbb::parallel_for(tbb::blocked_range<uint32_t>(0, uint32_t(m_groups.size()), 64),
+                      [&](const auto& r) {
+                          for (uint32_t g = r.begin(); g != r.end(); ++g) {
+                              if (!inShared(g)) continue;
+                              size_t s = start[g];
+                              for (const Photon& ph : m_groups[g].tree.photons()) {
+                                  Photon t = ph;
+                                  index[s] = t.index;
+                                  group[s] = g;
+                                  t.index = uint32_t(s);
+                                  all[s++] = t;
+                              }
+                          }
+                      });
     m_shared.build(std::move(all));
     // A leaf's photons by group, so the filtered search steps over a rejected group's run.
     m_shared.sortLeaves(
         [&](const Photon& a, const Photon& b) { return group[a.index] < group[b.index]; });
     std::vector<Photon>& ph = const_cast<std::vector<Photon>&>(m_shared.photons());
     m_slotGroup.resize(ph.size());
-    for (size_t s = 0; s < ph.size(); ++s) {
-        uint32_t id = ph[s].index;
-        m_slotGroup[s] = group[id];
-        ph[s].index = index[id];
-    }
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, ph.size(), 4096), [&](const auto& r) {
+        for (size_t s = r.begin(); s != r.end(); ++s) {
+            const uint32_t id = ph[s].index;
+            m_slotGroup[s] = group[id];
+            ph[s].index = index[id];
+        }
+    });
 }
 
 GroupQueryContext::GroupQueryContext(const GroupedPhotonMap& map) : QueryContext(map) {

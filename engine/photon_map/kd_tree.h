@@ -4,6 +4,8 @@
 
 #include "engine/photon_map/photon.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cstdint>
 #include <vector>
@@ -173,18 +175,24 @@ template <typename Less> void PhotonKdTree::sortLeaves(Less&& less) {
         uint32_t lo, hi;
     };
     // The implicit tree's ranges, walked depth first; its leaves are the ranges of at most
-    // m_leafSize photons.
-    std::vector<Range> pending{{0, uint32_t(m_photons.size())}};
+    // m_leafSize photons. Leaves are disjoint, so they are sorted in parallel (the same order
+    // for any thread count).
+    std::vector<Range> leaves, pending{{0, uint32_t(m_photons.size())}};
     while (!pending.empty()) {
         const Range r = pending.back();
         pending.pop_back();
         if (r.hi - r.lo <= m_leafSize) {
-            std::stable_sort(m_photons.begin() + r.lo, m_photons.begin() + r.hi, less);
+            leaves.push_back(r);
             continue;
         }
         const uint32_t mid = r.lo + (r.hi - r.lo) / 2;
         pending.push_back({r.lo, mid}), pending.push_back({mid + 1, r.hi});
     }
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, leaves.size(), 256), [&](const auto& b) {
+        for (size_t i = b.begin(); i != b.end(); ++i)
+            std::stable_sort(m_photons.begin() + leaves[i].lo, m_photons.begin() + leaves[i].hi,
+                             less);
+    });
 }
 
 } // namespace gpm
