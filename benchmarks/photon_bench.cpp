@@ -1,9 +1,9 @@
 // Photon pass throughput on the diamond scene (scenes/brilliant.yaml): photons and rays per second
 // beside bare Embree rays into the same scene, and k-NN (N = 50) queries per second on the 1M
 // caustic photons it stores. Run: build/benchmarks/photon_bench [--benchmark_filter=...]
+#include "core/rng.h"
 #include "engine/photon_map/estimate.h"
 #include "engine/photon_map/photon_tracer.h"
-#include "core/rng.h"
 #include "engine/scene/scene.h"
 #include "sceneformat/parser.h"
 
@@ -255,8 +255,56 @@ void BM_Knn50On1MCausticPhotons(benchmark::State& state) {
     state.counters["found"] = found / double(state.iterations());
 }
 
+// Photon power over 1M photons. Decoded and summed (what every estimate does per gathered
+// photon): Arg 0 as photons read it (Photon::relativePower, the portable conversion inlined), 1
+// by F16C, a call per channel (no faster: the portable decode stays). Encoded (the photon pass's
+// deposit): Arg 0 as photons write it (Photon::setRelativePower: F16C where the CPU has it, one
+// call), 1 the portable conversion.
+void BM_PhotonPowerDecode(benchmark::State& state) {
+    std::vector<Photon> ph(1u << 20);
+    Rng rng(7, 1);
+    for (Photon& p : ph)
+        p.setRelativePower({4 * rng.uniform(), 4 * rng.uniform(), 4 * rng.uniform()});
+    const bool hw = state.range(0) == 1 && kCpuHasF16c;
+    for (auto _ : state) {
+        Vec3f sum(0, 0, 0);
+        if (hw) {
+#ifdef GPM_HALF_F16C
+            for (const Photon& p : ph)
+                sum += Vec3f(halfToFloatF16c(p.power[0]), halfToFloatF16c(p.power[1]),
+                             halfToFloatF16c(p.power[2]));
+#endif
+        } else {
+            for (const Photon& p : ph) sum += p.relativePower();
+        }
+        benchmark::DoNotOptimize(sum);
+    }
+    state.SetLabel(hw ? "F16C" : "portable");
+    state.SetItemsProcessed(int64_t(state.iterations() * ph.size()));
+}
+
+void BM_PhotonPowerEncode(benchmark::State& state) {
+    std::vector<Photon> ph(1u << 20);
+    std::vector<Vec3f> power(ph.size());
+    Rng rng(7, 1);
+    for (Vec3f& p : power) p = {4 * rng.uniform(), 4 * rng.uniform(), 4 * rng.uniform()};
+    const bool portable = state.range(0) == 1;
+    for (auto _ : state) {
+        if (portable)
+            for (size_t i = 0; i < ph.size(); ++i)
+                for (int c = 0; c < 3; ++c) ph[i].power[c] = floatToHalfPortable(power[i][c]);
+        else
+            for (size_t i = 0; i < ph.size(); ++i) ph[i].setRelativePower(power[i]);
+        benchmark::DoNotOptimize(ph.data());
+    }
+    state.SetLabel(portable || !kCpuHasF16c ? "portable" : "F16C");
+    state.SetItemsProcessed(int64_t(state.iterations() * ph.size()));
+}
+
 } // namespace
 
+BENCHMARK(BM_PhotonPowerDecode)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PhotonPowerEncode)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_BareEmbreeRays)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_PhotonPass)
     ->Arg(200000)

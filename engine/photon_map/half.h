@@ -1,10 +1,10 @@
 // IEEE binary16 conversion for photon power. Photon power is stored relative to its map's power
 // scale, so values sit near 1 and half precision (11-bit mantissa, 0.05 % relative error) is far
-// below Monte Carlo noise. Two paths with the same bits for every non-NaN value (the test
-// HalfFloat.F16cMatchesPortableOnEveryFloat): a portable one, and x86's F16C instructions, chosen
-// once at start-up by CPUID. NaNs stay NaNs on both, with different payloads: the portable path
-// drops a float NaN's payload, F16C keeps its top bits; half to float, F16C quiets a signalling
-// NaN.
+// below Monte Carlo noise. Two paths with the same bits for every non-NaN value (the tests
+// HalfFloat.F16cMatchesPortableOnEvery*): a portable one, and x86's F16C instructions, chosen
+// once at start-up by CPUID for encoding. NaNs stay NaNs on both, with different payloads: the
+// portable path drops a float NaN's payload, F16C keeps its top bits; half to float, F16C quiets a
+// signalling NaN.
 #pragma once
 
 #include <cstddef>
@@ -73,21 +73,16 @@ inline float halfToFloatPortable(uint16_t h) {
 
 #ifdef GPM_HALF_F16C
 // The F16C path (round to nearest even by the immediate, whatever MXCSR says). Functions of this
-// target are not inlined into callers built without it: the photon's three channels go through
-// one call each way.
+// target are not inlined into callers built without it, so each use is a call: encoding a
+// photon's three channels in one call is several times faster than the portable conversion, but
+// decoding through calls is no faster than the inlined portable decode (photon_bench
+// BM_PhotonPower*), so power is encoded by F16C and decoded portably; halfToFloatF16c is the
+// hardware reference the tests check the portable decode against.
 __attribute__((target("f16c"))) inline uint16_t floatToHalfF16c(float f) {
     return uint16_t(_cvtss_sh(f, _MM_FROUND_TO_NEAREST_INT));
 }
 __attribute__((target("f16c"))) inline float halfToFloatF16c(uint16_t h) {
     return _cvtsh_ss(h);
-}
-__attribute__((target("f16c"))) inline void halvesToFloats3F16c(const uint16_t h[3], float out[3]) {
-    uint64_t bits = 0;
-    std::memcpy(&bits, h, 6);
-    const __m128 f = _mm_cvtph_ps(_mm_cvtsi64_si128(int64_t(bits)));
-    alignas(16) float all[4];
-    _mm_store_ps(all, f);
-    std::memcpy(out, all, 12);
 }
 __attribute__((target("f16c"))) inline void floatsToHalves3F16c(const float f[3], uint16_t out[3]) {
     const __m128i h = _mm_cvtps_ph(_mm_setr_ps(f[0], f[1], f[2], 0.0f), _MM_FROUND_TO_NEAREST_INT);
@@ -122,19 +117,10 @@ inline uint16_t floatToHalf(float f) {
 }
 
 inline float halfToFloat(uint16_t h) {
-#ifdef GPM_HALF_F16C
-    if (kCpuHasF16c) return halfToFloatF16c(h);
-#endif
     return halfToFloatPortable(h);
 }
 
-// A photon's three power channels.
-inline void halvesToFloats3(const uint16_t h[3], float out[3]) {
-#ifdef GPM_HALF_F16C
-    if (kCpuHasF16c) return halvesToFloats3F16c(h, out);
-#endif
-    for (int c = 0; c < 3; ++c) out[c] = halfToFloatPortable(h[c]);
-}
+// A photon's three power channels, in one call on the F16C path.
 inline void floatsToHalves3(const float f[3], uint16_t out[3]) {
 #ifdef GPM_HALF_F16C
     if (kCpuHasF16c) return floatsToHalves3F16c(f, out);

@@ -68,9 +68,7 @@ struct Photon {
 
     Vec3f incident() const { return decodeOctahedral(direction); }
     Vec3f relativePower() const {
-        Vec3f p;
-        halvesToFloats3(power, &p.x);
-        return p;
+        return {halfToFloat(power[0]), halfToFloat(power[1]), halfToFloat(power[2])};
     }
     void setRelativePower(const Vec3f& p) { floatsToHalves3(&p.x, power); }
     int axis() const { return depthAxis & 3; }

@@ -120,12 +120,6 @@ TEST(HalfFloat, F16cMatchesPortableOnEveryHalf) {
             continue;
         }
         ASSERT_EQ(bitsOf(sw), bitsOf(hw)) << "half 0x" << std::hex << h;
-        // And the photon's packed read, with the half in each channel.
-        const uint16_t three[3] = {uint16_t(h), uint16_t(h ^ 0x8000u), uint16_t(h)};
-        float out[3];
-        halvesToFloats3F16c(three, out);
-        ASSERT_EQ(bitsOf(out[0]), bitsOf(sw));
-        ASSERT_EQ(bitsOf(out[1]), bitsOf(halfToFloatPortable(uint16_t(h ^ 0x8000u))));
     }
     EXPECT_EQ(nans, 2u * 1023u);
 #endif
