@@ -5,4 +5,4 @@ add_library(engine STATIC ${ENGINE_SOURCES})
 target_include_directories(engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(engine
   PUBLIC scenedesc core nlohmann_json::nlohmann_json TBB::tbb
-  PRIVATE embree OpenMeshCore OpenMeshTools PkgConfig::OIIO spdlog::spdlog Threads::Threads)
+  PRIVATE embree OpenMeshCore OpenMeshTools spdlog::spdlog Threads::Threads)

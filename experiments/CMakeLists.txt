@@ -6,4 +6,4 @@ add_library(experiments STATIC ${EXPERIMENTS_SOURCES})
 target_include_directories(experiments PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(experiments
   PUBLIC engine sceneformat nlohmann_json::nlohmann_json
-  PRIVATE PkgConfig::OIIO spdlog::spdlog TBB::tbb)
+  PRIVATE spdlog::spdlog TBB::tbb)

@@ -1,8 +1,7 @@
-// Captioned contact sheet with OpenImageIO (resize, paste, render_text).
+// Captioned contact sheet: previews resized and pasted, captions drawn (core/image_file.h).
 #include "experiments/contact_sheet.h"
 
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
+#include "core/image_file.h"
 
 #include <algorithm>
 #include <cctype>
@@ -10,6 +9,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 
 namespace gpm {
@@ -65,6 +65,37 @@ std::string shorten(std::string s, int maxWidth, const std::function<int(const s
     return s + kEllipsis;
 }
 
+// A preview scaled to fit a tile, as RGB (grey for fewer channels); none if it cannot be read.
+std::optional<ImageFile> fittedPreview(const std::string& path, int tile) {
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) return std::nullopt;
+    ImageFile src;
+    try {
+        src = readImageFile(path);
+    } catch (const ImagePluginError&) {
+        throw;
+    } catch (const std::exception&) {
+        return std::nullopt; // an unreadable preview leaves its tile empty
+    }
+    if (src.width <= 0 || src.height <= 0 || src.channels <= 0) return std::nullopt;
+    const double scale = std::min(double(tile) / src.width, double(tile) / src.height);
+    const int w = std::max(1, int(src.width * scale)), h = std::max(1, int(src.height * scale));
+    return resizeImage(rgbChannels(src), w, h);
+}
+
+// Copies an RGB image into the RGB sheet with its top left corner at (x0, y0), clipped.
+void pasteInto(std::vector<float>& sheet, int sheetW, int sheetH, const ImageFile& img, int x0,
+               int y0) {
+    for (int y = 0; y < img.height; ++y)
+        for (int x = 0; x < img.width; ++x) {
+            const int X = x0 + x, Y = y0 + y;
+            if (X < 0 || Y < 0 || X >= sheetW || Y >= sheetH) continue;
+            for (size_t c = 0; c < 3; ++c)
+                sheet[(size_t(Y) * size_t(sheetW) + size_t(X)) * 3 + c] =
+                    img.pixels[(size_t(y) * size_t(img.width) + size_t(x)) * 3 + c];
+        }
+}
+
 } // namespace
 
 std::vector<std::string> wrapCaption(const std::string& text, int maxWidth, size_t maxLines,
@@ -91,14 +122,11 @@ std::vector<std::string> wrapCaption(const std::string& text, int maxWidth, size
 void writeCaptionedContactSheet(const std::vector<std::string>& previews,
                                 const std::vector<std::string>& captions,
                                 const std::string& outPath, int tile) {
-    using namespace OIIO;
     const int n = int(previews.size());
     if (n == 0) throw std::runtime_error("contact sheet: no items");
     const std::string font = reportFontPath();
     const int textWidth = tile - 4;
-    auto measure = [&font](const std::string& s) {
-        return OIIO::ImageBufAlgo::text_size(s, kFontSize, font).width();
-    };
+    auto measure = [&font](const std::string& s) { return gpm::textWidth(s, kFontSize, font); };
     std::vector<std::vector<std::string>> lines(static_cast<size_t>(n));
     size_t strip = 2;
     for (int i = 0; i < n && !font.empty(); ++i)
@@ -109,35 +137,32 @@ void writeCaptionedContactSheet(const std::vector<std::string>& previews,
     const int pad = 8, captionH = 6 + kLineHeight * int(strip);
     const int cols = int(std::ceil(std::sqrt(double(n))));
     const int rows = (n + cols - 1) / cols;
-    ImageSpec spec(cols * (tile + pad) + pad, rows * (tile + captionH + pad) + pad, 3,
-                   TypeDesc::FLOAT);
-    ImageBuf sheet(spec);
-    const float bg[3] = {0.1f, 0.1f, 0.1f};
-    ImageBufAlgo::fill(sheet, bg);
-    const float white[3] = {0.95f, 0.95f, 0.95f};
+    const int sheetW = cols * (tile + pad) + pad, sheetH = rows * (tile + captionH + pad) + pad;
+    std::vector<float> sheet(size_t(sheetW) * size_t(sheetH) * 3, 0.1f);
+    std::vector<TextLabel> text;
     for (int i = 0; i < n; ++i) {
         const int x0 = pad + (i % cols) * (tile + pad),
                   y0 = pad + (i / cols) * (tile + captionH + pad);
-        std::error_code ec;
-        ImageBuf src(previews[i]);
-        if (std::filesystem::exists(previews[i], ec) && src.read(0, 0, true, TypeDesc::FLOAT) &&
-            src.spec().width > 0 && src.spec().height > 0) {
-            const ImageSpec& s = src.spec();
-            const double scale = std::min(double(tile) / s.width, double(tile) / s.height);
-            const int w = std::max(1, int(s.width * scale)), h = std::max(1, int(s.height * scale));
-            ImageBuf rgb = s.nchannels >= 3 ? ImageBufAlgo::channels(src, 3, {0, 1, 2})
-                                            : ImageBufAlgo::channels(src, 3, {0, 0, 0});
-            ImageBuf fitted = ImageBufAlgo::resize(rgb, "", 0, ROI(0, w, 0, h, 0, 1, 0, 3));
-            ImageBufAlgo::paste(sheet, x0 + (tile - w) / 2, y0 + (tile - h) / 2, 0, 0, fitted);
-        }
-        const std::vector<std::string>& text = lines[size_t(i)];
-        for (size_t l = 0; l < text.size(); ++l)
-            ImageBufAlgo::render_text(sheet, x0 + 2, y0 + tile + 14 + int(l) * kLineHeight, text[l],
-                                      kFontSize, font, white);
+        if (std::optional<ImageFile> fitted = fittedPreview(previews[size_t(i)], tile))
+            pasteInto(sheet, sheetW, sheetH, *fitted, x0 + (tile - fitted->width) / 2,
+                      y0 + (tile - fitted->height) / 2);
+        const std::vector<std::string>& caption = lines[size_t(i)];
+        for (size_t l = 0; l < caption.size(); ++l)
+            text.push_back({x0 + 2,
+                            y0 + tile + 14 + int(l) * kLineHeight,
+                            caption[l],
+                            kFontSize,
+                            {0.95f, 0.95f, 0.95f}});
     }
+    drawText({sheetW, sheetH, 3, PixelType::Float, sheet.data()}, text, font);
     std::string tmp = outPath + ".tmp.png";
-    if (!sheet.write(tmp, TypeDesc::UINT8))
-        throw std::runtime_error("cannot write " + outPath + ": " + sheet.geterror());
+    try {
+        writeRgb8File(tmp, sheetW, sheetH, sheet.data());
+    } catch (const ImagePluginError&) {
+        throw;
+    } catch (const std::exception& e) {
+        throw std::runtime_error("cannot write " + outPath + ": " + e.what());
+    }
     std::error_code ec;
     std::filesystem::rename(tmp, outPath, ec);
     if (ec) throw std::runtime_error("cannot rename " + tmp + ": " + ec.message());

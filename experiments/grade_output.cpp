@@ -1,9 +1,8 @@
 // A grade's files: grade.json, grade.md, the face-up images, the ASET map and the tilt plot.
+#include "core/image_file.h"
 #include "engine/output/output.h"
 #include "experiments/grade.h"
 #include "experiments/plot.h"
-
-#include <OpenImageIO/imageio.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -44,11 +43,7 @@ void writeAsetPng(const std::string& path, const Image& img) {
             px[i * 3 + size_t(c)] = (unsigned char)std::lround(255 * std::pow(v, 1 / 2.2));
         }
     const std::string tmp = path + ".tmp.png";
-    auto out = OIIO::ImageOutput::create(tmp);
-    OIIO::ImageSpec spec(img.width, img.height, 3, OIIO::TypeDesc::UINT8);
-    if (!out || !out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::UINT8, px.data()) ||
-        !out->close())
-        throw std::runtime_error("cannot write " + path);
+    writeRgb8File(tmp, img.width, img.height, px.data());
     std::filesystem::rename(tmp, path);
 }
 

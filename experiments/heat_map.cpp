@@ -1,11 +1,9 @@
 #include "experiments/heat_map.h"
 
+#include "core/image_file.h"
 #include "engine/output/output.h"
 #include "experiments/contact_sheet.h"
 #include "experiments/sample_map.h"
-
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
 
 #include <algorithm>
 #include <cmath>
@@ -120,33 +118,29 @@ void writeHeatMap(const std::string& path, const HeatMap& m) {
                     for (int k = 0; k < 3; ++k) p[k] = edge ? (mark ? 0 : 255) : rgb[k];
                 }
         }
-    OIIO::ImageSpec spec(L.width, L.height, 3, OIIO::TypeDesc::UINT8);
-    OIIO::ImageBuf img(spec, px.data());
-    OIIO::ImageBuf out;
-    out.copy(img);
-    const std::string font = reportFontPath();
-    const float ink[3] = {0, 0, 0}, white[3] = {1, 1, 1};
-    namespace IBA = OIIO::ImageBufAlgo;
-    IBA::render_text(out, L.width / 2 - int(m.title.size()) * 4, 24, m.title, 16, font, ink);
+    const std::array<float, 3> ink{0, 0, 0}, white{1, 1, 1};
+    std::vector<TextLabel> text;
+    text.push_back({L.width / 2 - int(m.title.size()) * 4, 24, m.title, 16, ink});
     for (int r = 0; r < L.rows; ++r)
         for (int c = 0; c < L.columns; ++c) {
             const double v = valueAt(m, r, c);
             const std::string t = cellText(v);
             const bool dark = std::isfinite(v) && L.position(v) < 0.55;
-            IBA::render_text(out, L.cellX(c) + kCell / 2 - int(t.size()) * 4,
-                             L.cellY(r) + kCell / 2 + 5, t, 13, font, dark ? white : ink);
+            text.push_back({L.cellX(c) + kCell / 2 - int(t.size()) * 4, L.cellY(r) + kCell / 2 + 5,
+                            t, 13, dark ? white : ink});
         }
     for (int c = 0; c < L.columns; ++c)
-        IBA::render_text(out, L.cellX(c) + kCell / 2 - int(m.xValues[size_t(c)].size()) * 3,
-                         kTop + L.rows * kCell + 18, m.xValues[size_t(c)], 12, font, ink);
+        text.push_back({L.cellX(c) + kCell / 2 - int(m.xValues[size_t(c)].size()) * 3,
+                        kTop + L.rows * kCell + 18, m.xValues[size_t(c)], 12, ink});
     for (int r = 0; r < L.rows; ++r)
-        IBA::render_text(out, std::max(2, kLeft - 8 - int(m.yValues[size_t(r)].size()) * 7),
-                         L.cellY(r) + kCell / 2 + 4, m.yValues[size_t(r)], 12, font, ink);
-    IBA::render_text(out, kLeft + L.columns * kCell / 2 - int(m.xLabel.size()) * 3, L.height - 14,
-                     m.xLabel, 13, font, ink);
-    IBA::render_text(out, 4, kTop - 10, m.yLabel, 13, font, ink);
+        text.push_back({std::max(2, kLeft - 8 - int(m.yValues[size_t(r)].size()) * 7),
+                        L.cellY(r) + kCell / 2 + 4, m.yValues[size_t(r)], 12, ink});
+    text.push_back({kLeft + L.columns * kCell / 2 - int(m.xLabel.size()) * 3, L.height - 14,
+                    m.xLabel, 13, ink});
+    text.push_back({4, kTop - 10, m.yLabel, 13, ink});
+    drawText({L.width, L.height, 3, PixelType::UInt8, px.data()}, text, reportFontPath());
     const std::string tmp = path + ".tmp.png";
-    if (!out.write(tmp)) throw std::runtime_error("cannot write " + path + ".png");
+    writeRgb8File(tmp, L.width, L.height, px.data());
     std::filesystem::rename(tmp, path + ".png");
 }
 

@@ -1,11 +1,10 @@
-// Line plots as SVG text and as PNG (lines drawn here, written and labelled with OpenImageIO).
+// Line plots as SVG text and as PNG (lines drawn here, labelled and written through
+// core/image_file.h).
 #include "experiments/plot.h"
 
+#include "core/image_file.h"
 #include "engine/output/output.h"
 #include "experiments/contact_sheet.h"
-
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
 
 #include <algorithm>
 #include <cmath>
@@ -219,7 +218,6 @@ struct Canvas {
 
 void writePlotPng(const std::string& path, const std::vector<PlotSeries>& series,
                   const PlotOptions& o) {
-    using namespace OIIO;
     PlotFrame f = makeFrame(series, o);
     Canvas cv(o.width, o.height);
     const unsigned char black[3] = {0, 0, 0}, grey[3] = {200, 200, 200};
@@ -257,31 +255,20 @@ void writePlotPng(const std::string& path, const std::vector<PlotSeries>& series
         double legendY = f.top + 10 + 20.0 * double(i);
         cv.line(f.right + 12, legendY, f.right + 36, legendY, c, 2);
     }
-    ImageSpec spec(o.width, o.height, 3, TypeDesc::UINT8);
-    ImageBuf buf(spec, cv.px.data());
-    ImageBuf img;
-    img.copy(buf);
     // Labels need a font (fonts-dejavu-core); without one the plot keeps its lines and ticks.
-    const float ink[3] = {0, 0, 0};
-    const std::string font = reportFontPath();
-    ImageBufAlgo::render_text(img, o.width / 2 - int(o.title.size()) * 4, 24, o.title, 16, font,
-                              ink);
-    for (auto& [x, s] : xt)
-        ImageBufAlgo::render_text(img, int(x) - int(s.size()) * 3, int(f.bottom) + 20, s, 12, font,
-                                  ink);
+    std::vector<TextLabel> text;
+    text.push_back({o.width / 2 - int(o.title.size()) * 4, 24, o.title, 16});
+    for (auto& [x, s] : xt) text.push_back({int(x) - int(s.size()) * 3, int(f.bottom) + 20, s, 12});
     for (auto& [y, s] : yt)
-        ImageBufAlgo::render_text(img, std::max(2, int(f.left) - 8 - int(s.size()) * 7), int(y) + 4,
-                                  s, 12, font, ink);
-    ImageBufAlgo::render_text(img, int((f.left + f.right) / 2) - int(o.xLabel.size()) * 3,
-                              o.height - 10, o.xLabel, 13, font, ink);
-    ImageBufAlgo::render_text(img, 4, int(f.top) - 8, o.yLabel, 13, font, ink);
+        text.push_back({std::max(2, int(f.left) - 8 - int(s.size()) * 7), int(y) + 4, s, 12});
+    text.push_back(
+        {int((f.left + f.right) / 2) - int(o.xLabel.size()) * 3, o.height - 10, o.xLabel, 13});
+    text.push_back({4, int(f.top) - 8, o.yLabel, 13});
     for (size_t i = 0; i < series.size(); ++i)
-        ImageBufAlgo::render_text(img, int(f.right) + 42, int(f.top + 14 + 20.0 * double(i)),
-                                  series[i].name, 12, font, ink);
-    (void)OIIO::geterror(); // a missing font is not an error for the plot
+        text.push_back({int(f.right) + 42, int(f.top + 14 + 20.0 * double(i)), series[i].name, 12});
+    drawText({o.width, o.height, 3, PixelType::UInt8, cv.px.data()}, text, reportFontPath());
     std::string tmp = path + ".tmp.png";
-    if (!img.write(tmp, TypeDesc::UINT8))
-        throw std::runtime_error("cannot write " + path + ": " + img.geterror());
+    writeRgb8File(tmp, o.width, o.height, cv.px.data());
     if (std::rename(tmp.c_str(), path.c_str()) != 0)
         throw std::runtime_error("cannot rename " + tmp + " to " + path);
 }

@@ -1,15 +1,13 @@
 // Rendering an experiment suite's runs and writing its page.
 #include "experiments/reproduce.h"
 
+#include "core/image_file.h"
 #include "engine/output/output.h"
 #include "experiments/dissertation.h"
 #include "experiments/plot.h"
 #include "experiments/table.h"
 #include "experiments/uv_sphere.h"
 #include "sceneformat/parser.h"
-
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
 
 #include <algorithm>
 #include <cmath>
@@ -36,16 +34,12 @@ std::string machine() {
 
 // A small PNG of the run's preview (at most `maxWidth` wide) for the results page.
 void writeThumb(const std::string& preview, const std::string& out, int maxWidth) {
-    using namespace OIIO;
-    ImageBuf src(preview);
-    if (!src.read(0, 0, true, TypeDesc::FLOAT)) throw std::runtime_error(src.geterror());
-    const ImageSpec& s = src.spec();
-    int w = std::min(maxWidth, s.width),
-        h = std::max(1, int(std::lround(double(s.height) * w / s.width)));
-    ImageBuf rgb = ImageBufAlgo::channels(src, 3, {0, 1, 2});
-    ImageBuf small =
-        w == s.width ? rgb : ImageBufAlgo::resize(rgb, "", 0, ROI(0, w, 0, h, 0, 1, 0, 3));
-    if (!small.write(out, TypeDesc::UINT8)) throw std::runtime_error(small.geterror());
+    const ImageFile src = readImageFile(preview);
+    int w = std::min(maxWidth, src.width),
+        h = std::max(1, int(std::lround(double(src.height) * w / src.width)));
+    const ImageFile rgb = rgbChannels(src);
+    const ImageFile small = w == src.width ? rgb : resizeImage(rgb, w, h);
+    writeRgb8File(out, small.width, small.height, small.pixels.data());
 }
 
 void say(const ReproduceOptions& o, const std::string& line) {

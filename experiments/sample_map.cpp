@@ -1,9 +1,7 @@
 #include "experiments/sample_map.h"
 
+#include "core/image_file.h"
 #include "experiments/contact_sheet.h"
-
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
 
 #include <algorithm>
 #include <array>
@@ -69,22 +67,16 @@ bool writeSampleMap(const Image& image, const std::string& dir, const std::strin
         for (int x = barX; x < barX + 16; ++x)
             sampleMapColour(1.0 - double(y - barTop) / double(barBottom - barTop - 1),
                             &px[(size_t(y) * size_t(W) + size_t(x)) * 3]);
-    OIIO::ImageSpec spec(W, H, 3, OIIO::TypeDesc::UINT8);
-    OIIO::ImageBuf buf(spec, px.data());
-    OIIO::ImageBuf img;
-    img.copy(buf);
-    const float ink[3] = {0, 0, 0};
-    const std::string font = reportFontPath();
     const double mid = std::sqrt(lo * hi); // the middle of a log scale
-    OIIO::ImageBufAlgo::render_text(img, barX + 20, barTop + 10, countLabel(hi), 12, font, ink);
-    OIIO::ImageBufAlgo::render_text(img, barX + 20, (barTop + barBottom) / 2 + 4, countLabel(mid),
-                                    12, font, ink);
-    OIIO::ImageBufAlgo::render_text(img, barX + 20, barBottom, countLabel(lo), 12, font, ink);
-    (void)OIIO::geterror(); // without a font the map keeps its bar, unlabelled
+    // Without a font the map keeps its bar, unlabelled.
+    drawText({W, H, 3, PixelType::UInt8, px.data()},
+             {{barX + 20, barTop + 10, countLabel(hi), 12},
+              {barX + 20, (barTop + barBottom) / 2 + 4, countLabel(mid), 12},
+              {barX + 20, barBottom, countLabel(lo), 12}},
+             reportFontPath());
     const std::filesystem::path path = std::filesystem::path(dir) / (name + ".samples.png");
     const std::string tmp = path.string() + ".tmp.png";
-    if (!img.write(tmp, OIIO::TypeDesc::UINT8))
-        throw std::runtime_error("cannot write " + path.string() + ": " + img.geterror());
+    writeRgb8File(tmp, W, H, px.data());
     std::filesystem::rename(tmp, path);
     return true;
 }

@@ -37,8 +37,16 @@ file(GLOB_RECURSE FUZZ_SCENEFORMAT_SOURCES CONFIGURE_DEPENDS ${GPM_ROOT}/scenefo
 add_library(fuzz_sceneformat STATIC ${FUZZ_SCENEFORMAT_SOURCES})
 target_include_directories(fuzz_sceneformat PUBLIC ${GPM_ROOT})
 target_link_libraries(fuzz_sceneformat
-  PUBLIC nlohmann_json::nlohmann_json
-  PRIVATE yaml-cpp OpenMeshCore PkgConfig::OIIO spdlog::spdlog)
+  PUBLIC nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS}
+  PRIVATE yaml-cpp OpenMeshCore spdlog::spdlog)
+# Image files go through the OpenImageIO plugin core/image_file.cpp loads, as in core/.
+add_library(gpm_oiio MODULE ${GPM_ROOT}/core/oiio_plugin/oiio_image_plugin.cpp)
+target_include_directories(gpm_oiio PRIVATE ${GPM_ROOT})
+target_link_libraries(gpm_oiio PRIVATE PkgConfig::OIIO)
+set_target_properties(gpm_oiio PROPERTIES CXX_VISIBILITY_PRESET hidden)
+target_compile_definitions(fuzz_sceneformat PRIVATE
+  GPM_IMAGE_PLUGIN_BUILD_PATH="$<TARGET_FILE:gpm_oiio>")
+add_dependencies(fuzz_sceneformat gpm_oiio)
 
 # The HTTP layer: server/ and jobs/ without the engine backend (renders are faked by the target),
 # plus the memory estimate and a shard's pass sums (engine: jobs/ stores and merges shards as

@@ -4,4 +4,4 @@ add_library(sceneformat STATIC ${SCENEFORMAT_SOURCES})
 target_include_directories(sceneformat PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sceneformat
   PUBLIC scenedesc nlohmann_json::nlohmann_json
-  PRIVATE yaml-cpp OpenMeshCore PkgConfig::OIIO spdlog::spdlog)
+  PRIVATE yaml-cpp OpenMeshCore spdlog::spdlog)

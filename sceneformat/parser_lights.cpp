@@ -1,9 +1,8 @@
 // Scene lights: area, point, spot, the environment (constant, an HDR image, or a studio
 // preset), with every key checked and every error located.
+#include "core/image_file.h"
 #include "sceneformat/paths.h"
 #include "sceneformat/scene_parse.h"
-
-#include <OpenImageIO/imageio.h>
 
 #include <algorithm>
 #include <cctype>
@@ -25,7 +24,7 @@ constexpr int kStudioType = 4;
 constexpr long long kMaxMapTexels = 16384LL * 8192LL;
 
 // An image environment's file: the path rules, a format we read as radiance, and a header
-// OpenImageIO can open, whose size the memory estimate needs before anything is loaded.
+// that opens (core/image_file.h), whose size the memory estimate needs before anything is loaded.
 void readMapFile(const YAML::Node& at, const std::string& path, const std::string& baseDir,
                  const ParseOptions& options, Reader& rd, LightDesc& l) {
     std::string ext = std::filesystem::path(l.file).extension().string();
@@ -49,16 +48,14 @@ void readMapFile(const YAML::Node& at, const std::string& path, const std::strin
         rd.error(at, path, "environment map not found: " + l.file);
         return;
     }
-    auto in = OIIO::ImageInput::open(l.resolvedFile);
-    if (!in) {
-        std::string e = OIIO::geterror();
+    ImageFileInfo info;
+    std::string e;
+    if (!readImageInfo(l.resolvedFile, info, e)) {
         rd.error(at, path, l.file + ": not a readable image" + (e.empty() ? "" : " (" + e + ")"));
         return;
     }
-    const OIIO::ImageSpec& spec = in->spec();
-    l.mapWidth = spec.width, l.mapHeight = spec.height;
-    in->close();
-    if (l.mapWidth < 2 || l.mapHeight < 1 || spec.nchannels < 1) {
+    l.mapWidth = info.width, l.mapHeight = info.height;
+    if (l.mapWidth < 2 || l.mapHeight < 1 || info.channels < 1) {
         rd.error(at, path, l.file + ": the image has no pixels");
         return;
     }

@@ -10,4 +10,4 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/embedded.cpp.in)
 add_library(server STATIC ${SERVER_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/embedded.cpp)
 target_include_directories(server PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(server PUBLIC jobs experiments PRIVATE PkgConfig::HTTPLIB PkgConfig::OIIO spdlog::spdlog)
+target_link_libraries(server PUBLIC jobs experiments PRIVATE PkgConfig::HTTPLIB spdlog::spdlog)

@@ -2,9 +2,8 @@
 // direction ↔ texel mapping (see environment_map.h).
 #include "engine/lights/environment_map.h"
 
+#include "core/image_file.h"
 #include "engine/spectral/spectrum.h"
-
-#include <OpenImageIO/imageio.h>
 
 #include <algorithm>
 #include <cmath>
@@ -55,17 +54,18 @@ EnvironmentMap::EnvironmentMap(int width, int height, std::vector<Vec3f> texels,
 }
 
 EnvironmentMap EnvironmentMap::load(const std::string& path, const Mat4& rotation) {
-    auto in = OIIO::ImageInput::open(path);
-    if (!in)
-        throw std::runtime_error("cannot open environment map " + path + ": " + OIIO::geterror());
-    const OIIO::ImageSpec& spec = in->spec();
-    const int w = spec.width, h = spec.height, nc = spec.nchannels;
+    ImageFile file;
+    try {
+        file = readImageFile(path);
+    } catch (const ImagePluginError&) {
+        throw;
+    } catch (const std::exception& e) {
+        throw std::runtime_error(std::string("environment map: ") + e.what());
+    }
+    const int w = file.width, h = file.height, nc = file.channels;
     if (w < 2 || h < 1 || nc < 1)
         throw std::runtime_error("environment map " + path + " has no pixels");
-    std::vector<float> data(size_t(w) * size_t(h) * size_t(nc));
-    if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, data.data()))
-        throw std::runtime_error("cannot read environment map " + path + ": " + in->geterror());
-    in->close();
+    const std::vector<float>& data = file.pixels;
     std::vector<Vec3f> texels(size_t(w) * size_t(h));
     for (size_t i = 0; i < texels.size(); ++i) {
         const float* p = &data[i * size_t(nc)];

@@ -23,7 +23,7 @@ public:
     // world directions.
     EnvironmentMap(int width, int height, std::vector<Vec3f> texels, const Mat4& rotation = {});
 
-    // Reads an OpenEXR or Radiance HDR (any format OpenImageIO reads) as linear RGB; one
+    // Reads an OpenEXR or Radiance HDR (any format core/image_file.h reads) as linear RGB; one
     // channel is grey. Throws std::runtime_error naming the file on failure.
     static EnvironmentMap load(const std::string& path, const Mat4& rotation = {});
 

@@ -1,12 +1,12 @@
-// EXR / PNG / stats writing through OpenImageIO, atomically (temp name + rename).
+// EXR / PNG / stats writing (images through core/image_file.h), atomically (temp name + rename).
 #include "engine/output/output.h"
+#include "core/image_file.h"
 #include "core/version.h"
-
-#include <OpenImageIO/imageio.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <stdexcept>
 #include <unistd.h>
 
@@ -29,19 +29,18 @@ void commit(const std::string& tmp, const std::string& path) {
     }
 }
 
-void writeImage(const std::string& format, const std::string& path, const OIIO::ImageSpec& spec,
-                const float* data) {
+// Runs `write` on a temporary name and renames it into place; a failed write leaves no file.
+void writeImageAtomically(const std::string& path,
+                          const std::function<void(const std::string& tmp)>& write) {
     std::string tmp = tempName(path);
-    auto out = OIIO::ImageOutput::create(format);
-    if (!out) throw std::runtime_error("OpenImageIO cannot create a " + format + " writer");
-    if (!out->open(tmp, spec))
-        throw std::runtime_error("cannot open " + tmp + ": " + out->geterror());
-    bool ok = out->write_image(OIIO::TypeDesc::FLOAT, data);
-    ok = out->close() && ok;
-    if (!ok) {
+    try {
+        write(tmp);
+    } catch (const ImagePluginError&) {
+        throw;
+    } catch (const std::exception& e) {
         std::error_code ec;
         fs::remove(tmp, ec);
-        throw std::runtime_error("cannot write " + path + ": " + out->geterror());
+        throw std::runtime_error("cannot write " + path + ": " + e.what());
     }
     commit(tmp, path);
 }
@@ -77,25 +76,25 @@ std::vector<uint8_t> toneMapPreview(const Image& image, float exposure) {
 void writeExr(const std::string& path, const Image& image, bool floatExr,
               const std::map<std::string, std::string>& metadata) {
     int nch = 3 + 3 * int(image.aovs.size());
-    OIIO::ImageSpec spec(image.width, image.height, nch,
-                         floatExr ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::HALF);
-    spec.channelnames = {"R", "G", "B"};
+    ImageWrite spec;
+    spec.width = image.width, spec.height = image.height, spec.channels = nch;
+    spec.channelNames = {"R", "G", "B"};
     // Counts stay exact in float: half holds integers only to 2048 and overflows at 65504.
-    const OIIO::TypeDesc base = floatExr ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::HALF;
-    std::vector<OIIO::TypeDesc> formats(3, base);
+    const PixelType base = floatExr ? PixelType::Float : PixelType::Half;
+    std::vector<PixelType> formats(3, base);
     bool mixed = false;
     for (auto& [name, layer] : image.aovs) {
-        spec.channelnames.push_back(name + ".R");
-        spec.channelnames.push_back(name + ".G");
-        spec.channelnames.push_back(name + ".B");
+        spec.channelNames.push_back(name + ".R");
+        spec.channelNames.push_back(name + ".G");
+        spec.channelNames.push_back(name + ".B");
         const bool count = name == "samples";
         mixed = mixed || (count && !floatExr);
-        formats.insert(formats.end(), 3, count ? OIIO::TypeDesc::FLOAT : base);
+        formats.insert(formats.end(), 3, count ? PixelType::Float : base);
     }
-    if (mixed) spec.channelformats = formats;
-    spec.attribute("compression", "zip");
-    for (auto& [k, v] : metadata) spec.attribute("gpm:" + k, v);
-    spec.attribute("Software", std::string("gpm ") + gpmVersion());
+    spec.channelTypes = mixed ? formats : std::vector<PixelType>{base};
+    spec.attributes.emplace_back("compression", "zip");
+    for (auto& [k, v] : metadata) spec.attributes.emplace_back("gpm:" + k, v);
+    spec.attributes.emplace_back("Software", std::string("gpm ") + gpmVersion());
     std::vector<float> data(size_t(image.width) * image.height * size_t(nch));
     for (size_t i = 0; i < image.pixels.size(); ++i) {
         float* px = &data[i * size_t(nch)];
@@ -110,15 +109,18 @@ void writeExr(const std::string& path, const Image& image, bool floatExr,
             px[c++] = v.z;
         }
     }
-    writeImage("openexr", path, spec, data.data());
+    spec.floats = data.data();
+    writeImageAtomically(path,
+                         [&](const std::string& tmp) { writeImageFile(tmp, spec, "openexr"); });
 }
 
 void writePng(const std::string& path, const Image& image, float exposure) {
     std::vector<uint8_t> rgb8 = toneMapPreview(image, exposure);
     std::vector<float> data(rgb8.size());
     for (size_t i = 0; i < rgb8.size(); ++i) data[i] = float(rgb8[i]) / 255.0f;
-    OIIO::ImageSpec spec(image.width, image.height, 3, OIIO::TypeDesc::UINT8);
-    writeImage("png", path, spec, data.data());
+    writeImageAtomically(path, [&](const std::string& tmp) {
+        writeRgb8File(tmp, image.width, image.height, data.data(), "png");
+    });
 }
 
 void writeTextFile(const std::string& path, const std::string& text) {
@@ -133,17 +135,13 @@ void writeTextFile(const std::string& path, const std::string& text) {
 }
 
 Image readExr(const std::string& path, std::map<std::string, std::string>* metadata) {
-    auto in = OIIO::ImageInput::open(path);
-    if (!in) throw std::runtime_error("cannot open " + path + ": " + OIIO::geterror());
-    const OIIO::ImageSpec& spec = in->spec();
-    Image img(spec.width, spec.height);
-    std::vector<float> data(size_t(spec.width) * spec.height * size_t(spec.nchannels));
-    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, data.data()))
-        throw std::runtime_error("cannot read " + path + ": " + in->geterror());
+    const ImageFile file = readImageFile(path);
+    Image img(file.width, file.height);
+    const std::vector<float>& data = file.pixels;
     std::map<std::string, std::array<int, 3>> layers;
     std::array<int, 3> rgb{-1, -1, -1};
-    for (int c = 0; c < spec.nchannels; ++c) {
-        const std::string& n = spec.channelnames[size_t(c)];
+    for (int c = 0; c < file.channels; ++c) {
+        const std::string& n = file.channelNames[size_t(c)];
         auto dot = n.rfind('.');
         std::string layer = dot == std::string::npos ? "" : n.substr(0, dot);
         std::string ch = dot == std::string::npos ? n : n.substr(dot + 1);
@@ -156,22 +154,19 @@ Image readExr(const std::string& path, std::map<std::string, std::string>* metad
             it->second[size_t(idx)] = c;
         }
     }
-    size_t n = size_t(spec.width) * spec.height;
+    size_t n = size_t(file.width) * size_t(file.height);
     auto fill = [&](std::vector<Vec3f>& dst, const std::array<int, 3>& ch) {
         dst.assign(n, Vec3f(0, 0, 0));
         for (size_t i = 0; i < n; ++i)
             for (int k = 0; k < 3; ++k)
                 if (ch[size_t(k)] >= 0)
-                    dst[i][k] = data[i * size_t(spec.nchannels) + size_t(ch[size_t(k)])];
+                    dst[i][k] = data[i * size_t(file.channels) + size_t(ch[size_t(k)])];
     };
     fill(img.pixels, rgb);
     for (auto& [name, ch] : layers) fill(img.aovs[name], ch);
     if (metadata)
-        for (auto& a : spec.extra_attribs) {
-            std::string name = a.name().string();
-            if (name.rfind("gpm:", 0) == 0) (*metadata)[name.substr(4)] = a.get_string();
-        }
-    in->close();
+        for (auto& [name, value] : file.attributes)
+            if (name.rfind("gpm:", 0) == 0) (*metadata)[name.substr(4)] = value;
     return img;
 }
 

@@ -1,4 +1,4 @@
-// Render outputs: OpenEXR (OpenImageIO) with AOV layers and metadata, a tone-mapped PNG preview,
+// Render outputs: OpenEXR (core/image_file.h) with AOV layers and metadata, a tone-mapped PNG preview,
 // and the stats files. Every file is written to a temporary name and renamed into place.
 #pragma once
 
