@@ -45,7 +45,7 @@ fi
 # servers as child processes (the sanitizers check the code they run in-process: the parser, the
 # job store, the HTTP API), and renders that take half a minute or more under ASan while unit
 # tests cover the same code (docs/robustness.md lists them with their ASan times).
-ASAN_E2E='GradeCli\.|ScaleOut\.|EndToEnd\.|GemCli\.|ValidateCli\.|MemoryLimit\.|ReproduceCommand\.|CatalogCommand\.|StudyCommand\.|RenderCommand\.|Dashboard\.'
+ASAN_E2E='StartupCli\.|GradeCli\.|ScaleOut\.|EndToEnd\.|GemCli\.|ValidateCli\.|MemoryLimit\.|ReproduceCommand\.|CatalogCommand\.|StudyCommand\.|RenderCommand\.|Dashboard\.'
 ASAN_HEAVY='BadMeshes\.HoledBunnyRendersFinite|TotalInternalReflection\.PhotonsTrapped|PmConsistency\.AgreesWithPathTracerAndBiasShrinks|GemCheck\.ParameterBoxCornersAreSoundOrRefused|GemCheck\.RandomProportionsAreSoundOrRefusedForTheStarRule|PhotonTracer\.TargetedCausticEmissionIsUnbiased|CausticFlux\.BrilliantFloorIntegralKeepsTheFlux|Merge\.DissertationSphereMergesInSeconds|ProgressiveConsistency\.|ProgressiveRender\.BitIdenticalForOneAndTwoThreadsWithFourPasses|PassShards\.MergedShardsAreTheSingleMachineRenderBitForBit|AdaptiveRender\.BitIdenticalForOneAndTwoThreads|AdaptiveRender\.NoisyRegionGetsTheSamples'
 ASAN_SKIP="^($ASAN_E2E|$ASAN_HEAVY)"
 
