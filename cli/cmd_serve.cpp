@@ -3,6 +3,7 @@
 // local renders, `gpm worker` hosts render); SIGINT/SIGTERM stop it gracefully.
 #include "cli/commands.h"
 #include "cli/signals.h"
+#include "core/image_file.h"
 #include "jobs/backend.h"
 #include "jobs/job_store.h"
 #include "server/api_server.h"
@@ -56,6 +57,9 @@ int serve(ServeArgs a) {
     const sigset_t stopSignals = blockStopSignals();
     std::unique_ptr<server::ApiServer> srv;
     try {
+        // Jobs write images: OpenImageIO loads now, so a missing plugin stops the start rather
+        // than a job, and the first job's previews do not wait for it.
+        spdlog::info("gpm serve: image plugin {}", imagePluginPath());
         srv = std::make_unique<server::ApiServer>(o, jobs::engineBackend());
         int port = srv->bind();
         std::printf("gpm serve: listening on http://%s:%d\n", o.host.c_str(), port);

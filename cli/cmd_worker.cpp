@@ -3,6 +3,7 @@
 // renews its leases; SIGINT/SIGTERM stop it (renders in flight are queued again).
 #include "cli/commands.h"
 #include "cli/signals.h"
+#include "core/image_file.h"
 #include "jobs/backend.h"
 #include "jobs/job_queue.h"
 #include "jobs/job_store.h"
@@ -46,6 +47,9 @@ int runWorker(WorkerArgs a) {
     std::unique_ptr<jobs::JobStore> store;
     std::unique_ptr<jobs::JobQueue> queue;
     try {
+        // As `gpm serve`: OpenImageIO loads before the first job, and a missing plugin is an
+        // error here.
+        spdlog::info("gpm worker: image plugin {}", imagePluginPath());
         store = jobs::openJobStore(a.storeUrl, a.dataDir);
         queue = std::make_unique<jobs::JobQueue>(*store, jobs::engineBackend(), a.queue);
         queue->start();
