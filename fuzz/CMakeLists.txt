@@ -34,6 +34,7 @@ find_package(Threads REQUIRED)
 # the layers below it (scenedesc, core).
 file(GLOB_RECURSE FUZZ_SCENEFORMAT_SOURCES CONFIGURE_DEPENDS ${GPM_ROOT}/sceneformat/*.cpp
   ${GPM_ROOT}/scenedesc/*.cpp ${GPM_ROOT}/core/*.cpp)
+list(FILTER FUZZ_SCENEFORMAT_SOURCES EXCLUDE REGEX "/core/oiio_plugin/") # the module below
 add_library(fuzz_sceneformat STATIC ${FUZZ_SCENEFORMAT_SOURCES})
 target_include_directories(fuzz_sceneformat PUBLIC ${GPM_ROOT})
 target_link_libraries(fuzz_sceneformat
