@@ -1,5 +1,6 @@
-// Render outputs: OpenEXR (core/image_file.h) with AOV layers and metadata, a tone-mapped PNG preview,
-// and the stats files. Every file is written to a temporary name and renamed into place.
+// Render outputs: OpenEXR (through core/image_file.h) with AOV layers and metadata, a tone-mapped
+// PNG preview, and the stats files. Every file is written to a temporary name and renamed into
+// place.
 #pragma once
 
 #include "core/image.h"
