@@ -10,6 +10,7 @@
 #include "engine/scene/interior.h"
 #include "engine/scene/scene.h"
 #include "engine/spectral/spectrum.h"
+#include "scenedesc/scene_desc.h"
 
 #include <algorithm>
 #include <cmath>
@@ -126,6 +127,33 @@ void setSpectralPaths(RenderStats& stats, const SpectralContext& sc, uint64_t co
 inline float dispersionSplitU(float u, uint32_t k, uint32_t splits) {
     const float v = u + float(k) / float(splits);
     return std::min(v - std::floor(v), 0x1.fffffep-1f);
+}
+
+// render.dispersion_splits as this pass uses it: 1 outside spectral mode.
+inline uint32_t dispersionSplitsOf(const SpectralContext& sc, const RenderSettings& r) {
+    return sc.spectral() ? std::max<uint32_t>(1, r.dispersionSplits) : 1;
+}
+
+// One camera sample under dispersion splits: trace(rng, wl, k) runs with a copy of `start` and
+// the hero from u; if that path committed to wavelengths it runs again for k = 1 … splits − 1
+// from the same random numbers (the same camera ray and choices up to the first dispersive
+// surface, since a path is RGB until then) with the next hero of the set. A path that never
+// commits would replay identically, so it is traced once: the same as always averaging every
+// trace, hence unbiased. Returns the traces run (the caller averages over them); `committed`
+// counts the sample when its path committed.
+template <class Trace>
+uint32_t traceDispersionSplits(const SpectralContext& sc, uint32_t splits, float u,
+                               const Rng& start, uint64_t& committed, Trace&& trace) {
+    uint32_t traced = 0;
+    for (uint32_t k = 0; k < splits; ++k) {
+        Rng rng = start;
+        SampledWavelengths wl = sc.deferWavelengths(dispersionSplitU(u, k, splits));
+        trace(rng, wl, k);
+        ++traced;
+        if (!wl.spectral) break;
+        if (k == 0) ++committed;
+    }
+    return traced;
 }
 
 // The dispersion splits' effect and counts (spectral mode): counts.dispersion_splits, and

@@ -181,29 +181,20 @@ RenderResult PathTracer::render(const Scene& scene, const SceneDesc& desc, const
     uint64_t rays0 = scene.rayCount();
     double t0 = nowSeconds();
     std::atomic<uint64_t> spectralPaths{0};
-    const uint32_t splits = sc.spectral() ? std::max<uint32_t>(1, desc.render.dispersionSplits) : 1;
+    const uint32_t splits = dispersionSplitsOf(sc, desc.render);
     result.image = renderPixels(W, H, opt, control, stats, [&](int x, int y, PixelSink& sink) {
         uint64_t committed = 0;
         const float wlOffset = pixelWavelengthOffset(st.seed, W, x, y);
         for (uint32_t s = 0; s < sink.samples(); ++s) {
             PathRgb sum;
-            const float u = goldenSequence(wlOffset, s);
-            // Replays start from the same random numbers: the same camera ray and the same
-            // choices up to the first dispersive surface (a path is RGB until then, so whether it
-            // commits does not depend on the wavelength), each with the next hero of the set.
-            // A path that never commits would replay identically: it is traced once.
-            uint32_t traced = 0;
-            for (uint32_t k = 0; k < splits; ++k) {
-                Rng rng = pixelRng(st.seed, W, x, y, s);
-                SampledWavelengths wl = sc.deferWavelengths(dispersionSplitU(u, k, splits));
-                Ray ray = generateCameraRay(scene, x, y, rng);
-                const PathSample ps = tracePath(scene, ray, wl, rng, st);
-                sum.add(sc, ps, wl);
-                ++traced;
-                if (k == 0) sum.albedo = ps.albedo, sum.normal = ps.normal;
-                if (!wl.spectral) break;
-                if (k == 0) ++committed;
-            }
+            const uint32_t traced = traceDispersionSplits(
+                sc, splits, goldenSequence(wlOffset, s), pixelRng(st.seed, W, x, y, s), committed,
+                [&](Rng& rng, SampledWavelengths& wl, uint32_t k) {
+                    Ray ray = generateCameraRay(scene, x, y, rng);
+                    const PathSample ps = tracePath(scene, ray, wl, rng, st);
+                    sum.add(sc, ps, wl);
+                    if (k == 0) sum.albedo = ps.albedo, sum.normal = ps.normal;
+                });
             sum.scale(1.0f / float(traced));
             sink.addSample(sum.L);
             if (aovDirect >= 0) sink.addAov(size_t(aovDirect), sum.direct);

@@ -149,11 +149,7 @@ struct StudioKey {
     Vec3f view;
     std::optional<float> head;
     Vec3f tray;
-    bool operator==(const StudioKey& o) const {
-        return preset == o.preset && view.x == o.view.x && view.y == o.view.y &&
-               view.z == o.view.z && head == o.head && tray.x == o.tray.x && tray.y == o.tray.y &&
-               tray.z == o.tray.z;
-    }
+    bool operator==(const StudioKey&) const = default;
 };
 constexpr size_t kStudioCacheSize = 4; // ~10 MB a map
 

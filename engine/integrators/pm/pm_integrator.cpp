@@ -254,7 +254,7 @@ Image PhotonMapIntegrator::renderPass(const Scene& scene, const SceneDesc& desc,
     const float reuse = spp > 1 ? ps.pixelReuse : 0.0f;
     const int tileSize = std::max(1, opt.tileSize);
     std::atomic<uint64_t> spectralPaths{0};
-    const uint32_t splits = sc.spectral() ? std::max<uint32_t>(1, rs.dispersionSplits) : 1;
+    const uint32_t splits = dispersionSplitsOf(sc, rs);
     image = renderPixels(W, H, opt, control, stats, [&](int x, int y, PixelSink& sink) {
         QueryThreadState& th = threads.local();
         uint64_t committed = 0;
@@ -270,15 +270,10 @@ Image PhotonMapIntegrator::renderPass(const Scene& scene, const SceneDesc& desc,
         }
         th.lastX = x, th.lastY = y;
         for (uint32_t s = 0; s < sink.samples(); ++s) {
-            // Dispersion splits as in the path tracer (path_tracer.cpp): traces from the same
-            // random numbers, one per hero, when the first commits to wavelengths.
-            const float u = goldenSequence(wlOffset, s);
+            // Every trace of the sample (dispersion splits, integrator.h), averaged.
             Vec3f total(0, 0, 0), directSum(0, 0, 0), causticSum(0, 0, 0), indirectSum(0, 0, 0),
                 specularSum(0, 0, 0);
-            uint32_t traced = 0;
-            for (uint32_t k = 0; k < splits; ++k) {
-                Rng rng = pixelRng(passInfo.seed, W, x, y, s);
-                SampledWavelengths wl = sc.deferWavelengths(dispersionSplitU(u, k, splits));
+            auto trace = [&](Rng& rng, SampledWavelengths& wl, uint32_t k) {
                 Ray ray = generateCameraRay(scene, x, y, rng);
                 if (wantFirstHit && k == 0) {
                     Hit h;
@@ -353,10 +348,10 @@ Image PhotonMapIntegrator::renderPass(const Scene& scene, const SceneDesc& desc,
                 total += one, directSum += directRgb, causticSum += causticRgb;
                 indirectSum += indirectRgb;
                 if (chain.viaSpecular) specularSum += one;
-                ++traced;
-                if (!wl.spectral) break;
-                if (k == 0) ++committed;
-            }
+            };
+            const uint32_t traced =
+                traceDispersionSplits(sc, splits, goldenSequence(wlOffset, s),
+                                      pixelRng(passInfo.seed, W, x, y, s), committed, trace);
             const float inv = 1.0f / float(traced);
             sink.addSample(total * inv);
             if (aov[int(Aov::Direct)] >= 0)
