@@ -1,6 +1,7 @@
 // Photon pass throughput on the diamond scene (scenes/brilliant.yaml): photons and rays per second
 // beside bare Embree rays into the same scene, and k-NN (N = 50) queries per second on the 1M
 // caustic photons it stores. Run: build/benchmarks/photon_bench [--benchmark_filter=...]
+#include "benchmarks/bare_embree.h"
 #include "core/rng.h"
 #include "engine/photon_map/estimate.h"
 #include "engine/photon_map/photon_tracer.h"
@@ -19,6 +20,7 @@
 #include <stdexcept>
 
 using namespace gpm;
+using gpm::bench::cpuSeconds;
 
 namespace {
 
@@ -76,11 +78,6 @@ std::vector<Ray> bareRays(const Scene& scene, size_t n) {
     return rays;
 }
 
-// Process CPU seconds (all threads): rates per CPU-second stay comparable on a shared machine.
-double cpuSeconds() {
-    return double(std::clock()) / CLOCKS_PER_SEC;
-}
-
 struct Rate {
     double wall = 0, cpu = 0; // rays per wall second, per CPU second
 };
@@ -102,37 +99,10 @@ Rate replayRate(const Scene& scene, const std::vector<Ray>& rays) {
     return r;
 }
 
-// Truly bare Embree: its own scene (same meshes and light quads, same flags as Scene) and
-// rtcIntersect1 alone on the given rays: no hit reconstruction, no leak check, no counters.
+// Truly bare Embree (bench::BareEmbreeScene) and rtcIntersect1 alone on the given rays.
 Rate rawEmbreeRate(const Scene& scene, const std::vector<Ray>& rays) {
-    RTCDevice dev = rtcNewDevice(nullptr);
-    RTCScene rs = rtcNewScene(dev);
-    rtcSetSceneFlags(rs, RTC_SCENE_FLAG_ROBUST);
-    rtcSetSceneBuildQuality(rs, RTC_BUILD_QUALITY_HIGH);
-    auto add = [&](const Vec3f* p, size_t nv, const std::array<uint32_t, 3>* t, size_t nt) {
-        RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
-        auto* v = static_cast<float*>(
-            rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 12, nv));
-        auto* ix = static_cast<uint32_t*>(
-            rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, nt));
-        for (size_t i = 0; i < nv; ++i)
-            v[3 * i] = p[i].x, v[3 * i + 1] = p[i].y, v[3 * i + 2] = p[i].z;
-        std::memcpy(ix, t, nt * 12);
-        rtcCommitGeometry(g);
-        rtcAttachGeometry(rs, g);
-        rtcReleaseGeometry(g);
-    };
-    for (const SceneObject& o : scene.objects())
-        add(o.mesh->positions.data(), o.mesh->positions.size(), o.mesh->triangles.data(),
-            o.mesh->triangles.size());
-    for (const Light& l : scene.lights()) {
-        if (!l.isArea()) continue;
-        Vec3f c = l.corner();
-        Vec3f q[4] = {c, c + l.edgeU(), c + l.edgeU() + l.edgeV(), c + l.edgeV()};
-        std::array<uint32_t, 3> t[2] = {{0, 1, 2}, {0, 2, 3}};
-        add(q, 4, t, 2);
-    }
-    rtcCommitScene(rs);
+    bench::BareEmbreeScene bare(scene);
+    RTCScene rs = bare.get();
     std::atomic<uint64_t> hits{0};
     double t0 = nowSeconds(), c0 = cpuSeconds();
     tbb::parallel_for(tbb::blocked_range<size_t>(0, rays.size(), 4096), [&](auto& range) {
@@ -140,13 +110,8 @@ Rate rawEmbreeRate(const Scene& scene, const std::vector<Ray>& rays) {
         rtcInitIntersectContext(&ctx);
         uint64_t h = 0;
         for (size_t i = range.begin(); i != range.end(); ++i) {
-            const Ray& r = rays[i];
             RTCRayHit rh;
-            rh.ray.org_x = r.o.x, rh.ray.org_y = r.o.y, rh.ray.org_z = r.o.z;
-            rh.ray.dir_x = r.d.x, rh.ray.dir_y = r.d.y, rh.ray.dir_z = r.d.z;
-            rh.ray.tnear = r.tmin, rh.ray.tfar = r.tmax, rh.ray.time = 0;
-            rh.ray.mask = 0xffffffffu, rh.ray.id = 0, rh.ray.flags = 0;
-            rh.hit.geomID = rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+            bench::BareEmbreeScene::toEmbree(rays[i], rh);
             rtcIntersect1(rs, &ctx, &rh);
             h += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
         }
@@ -155,8 +120,6 @@ Rate rawEmbreeRate(const Scene& scene, const std::vector<Ray>& rays) {
     Rate out;
     out.wall = double(rays.size()) / (nowSeconds() - t0);
     out.cpu = double(rays.size()) / (cpuSeconds() - c0);
-    rtcReleaseScene(rs);
-    rtcReleaseDevice(dev);
     return out;
 }
 
@@ -192,9 +155,9 @@ void BM_PhotonPass(benchmark::State& state) {
     }
     double it = double(state.iterations());
     double rays = double(last.rays) * it;
-    // The bare baselines: the very rays the photon pass cast (its first photons' rays, both
+    // The bare baselines: the very rays the photon pass cast (every 32nd photon's rays, both
     // passes), replayed through Scene::intersect alone and through raw rtcIntersect1.
-    st.recordRaysOf = 300000;
+    st.recordRaysEvery = 32;
     PhotonPassResult rec = tracePhotons(*f.scene, st, RenderControl{});
     Rate bare = replayRate(*f.scene, rec.recordedRays);
     Rate raw = rawEmbreeRate(*f.scene, rec.recordedRays);

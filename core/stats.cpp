@@ -1,6 +1,8 @@
 // RenderStats storage and its JSON / Markdown forms.
 #include "core/stats.h"
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -230,7 +232,48 @@ double nowSeconds() {
     return duration<double>(steady_clock::now().time_since_epoch()).count();
 }
 
+namespace {
+// Every mark folded by a reset, in order, so a phase that spans later resets (a nested phase,
+// or another render's) still sees the peaks they cut off. The last kKeptMarks are kept.
+constexpr size_t kKeptMarks = 4096;
+std::mutex g_marksMutex;
+std::vector<int64_t> g_marks; // ring of folded marks
+uint64_t g_markCount = 0;     // marks folded so far
+int64_t g_peakBeforeReset = 0;
+
+int64_t foldedSince(uint64_t first) {
+    int64_t peak = 0;
+    uint64_t lo = std::max(first, g_markCount > kKeptMarks ? g_markCount - kKeptMarks : 0);
+    for (uint64_t i = lo; i < g_markCount; ++i) peak = std::max(peak, g_marks[i % kKeptMarks]);
+    return peak;
+}
+} // namespace
+
 int64_t peakRssBytes() {
+    std::lock_guard<std::mutex> lk(g_marksMutex); // never between a fold and its reset
+    return std::max(g_peakBeforeReset, highWaterRssBytes());
+}
+
+bool resetHighWaterRss(uint64_t* markIndex) {
+    std::lock_guard<std::mutex> lk(g_marksMutex);
+    int64_t now = highWaterRssBytes();
+    g_peakBeforeReset = std::max(g_peakBeforeReset, now);
+    if (g_marks.size() < kKeptMarks) g_marks.resize(kKeptMarks, 0);
+    g_marks[g_markCount % kKeptMarks] = now;
+    ++g_markCount;
+    if (markIndex) *markIndex = g_markCount;
+    std::ofstream f("/proc/self/clear_refs");
+    f << "5";
+    f.flush();
+    return bool(f);
+}
+
+int64_t peakRssSince(uint64_t markIndex) {
+    std::lock_guard<std::mutex> lk(g_marksMutex);
+    return std::max(foldedSince(markIndex), highWaterRssBytes());
+}
+
+int64_t highWaterRssBytes() {
     std::ifstream f("/proc/self/status");
     std::string line;
     while (std::getline(f, line))
@@ -243,8 +286,23 @@ int64_t peakRssBytes() {
     return 0;
 }
 
+PhaseMemory::PhaseMemory(RenderStats& stats, std::string name)
+    : m_stats(stats), m_name(std::move(name)) {
+    if (!resetHighWaterRss(&m_mark)) m_stopped = true; // no per-phase mark here: report none
+}
+
+PhaseMemory::~PhaseMemory() {
+    stop();
+}
+
+void PhaseMemory::stop() {
+    if (m_stopped) return;
+    m_stopped = true;
+    m_stats.set("memory", "peak_rss_" + m_name, peakRssSince(m_mark), "B");
+}
+
 ScopedPhase::ScopedPhase(RenderStats& stats, std::string name)
-    : m_stats(stats), m_name(std::move(name)), m_start(nowSeconds()) {}
+    : m_stats(stats), m_name(std::move(name)), m_start(nowSeconds()), m_memory(stats, m_name) {}
 
 ScopedPhase::~ScopedPhase() {
     stop();
@@ -254,6 +312,7 @@ double ScopedPhase::stop() {
     double dt = nowSeconds() - m_start;
     if (!m_stopped) {
         m_stats.set("phases", m_name + "_s", dt, "s");
+        m_memory.stop();
         m_stopped = true;
     }
     return dt;

@@ -66,7 +66,24 @@ public:
     RenderStats& operator=(const RenderStats& o);
 };
 
-// Wall-clock timer for a phase; writes "<name>_s" into section "phases" when stopped.
+// Peak memory of a phase: the kernel's high-water mark is reset where the phase starts, and
+// "peak_rss_<name>" (section "memory") is the process's peak from then until stop(). The mark is
+// the process's, so phases of renders running side by side (the job server) count each other.
+class PhaseMemory {
+public:
+    PhaseMemory(RenderStats& stats, std::string name);
+    ~PhaseMemory();
+    void stop();
+
+private:
+    RenderStats& m_stats;
+    std::string m_name;
+    uint64_t m_mark = 0;
+    bool m_stopped = false;
+};
+
+// Wall-clock timer for a phase; writes "<name>_s" into section "phases" when stopped, and the
+// phase's peak memory (PhaseMemory).
 class ScopedPhase {
 public:
     ScopedPhase(RenderStats& stats, std::string name);
@@ -77,11 +94,21 @@ private:
     RenderStats& m_stats;
     std::string m_name;
     double m_start;
+    PhaseMemory m_memory;
     bool m_stopped = false;
 };
 
 double nowSeconds();
-// Peak resident set size of this process in bytes (from /proc/self/status VmHWM).
+// Peak resident set size of this process in bytes since it started: the kernel's high-water mark
+// (/proc/self/status VmHWM), and the marks PhaseMemory read before resetting it.
 int64_t peakRssBytes();
+// The kernel's high-water mark alone (since the last reset).
+int64_t highWaterRssBytes();
+// Folds the current mark into peakRssBytes(), then lowers the mark to the resident size now
+// (/proc/self/clear_refs "5"); *markIndex (if given) names this reset for peakRssSince. False
+// where the kernel refuses.
+bool resetHighWaterRss(uint64_t* markIndex = nullptr);
+// The process's peak since reset markIndex: the kernel's mark and every mark folded after it.
+int64_t peakRssSince(uint64_t markIndex);
 
 } // namespace gpm

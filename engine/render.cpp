@@ -220,7 +220,9 @@ LoopOutput renderLoop(const SceneDesc& desc, const RenderControl& control, const
     arena.execute([&] {
         if (control.onProgress)
             control.onProgress({"build", 0.0, 0.0, first + 1, planned, budget.timeLimit});
+        PhaseMemory buildMemory(pre, "build");
         Scene scene(desc, sc);
+        buildMemory.stop();
         pre.set("phases", "build_s", scene.buildSeconds(), "s");
         pre.set("scene", "objects", int64_t(scene.objects().size()), "");
         pre.set("scene", "triangles", int64_t(scene.triangleCount()), "");
@@ -376,6 +378,8 @@ LoopOutput renderLoop(const SceneDesc& desc, const RenderControl& control, const
         setPassesStats(stats, total, budget, stop, lastScale, adaptive);
         if (single) stats.set("passes", "passes", int64_t(done), "passes");
         stats.setTable(convergence);
+        // Rays the vertex check cast again (Scene::retryCount); not in counts.rays.
+        stats.set("counts", "vertex_retries", int64_t(scene.retryCount()), "rays");
         result.stats = std::move(stats);
     });
     if (range) return out;

@@ -178,6 +178,7 @@ RenderResult PathTracer::render(const Scene& scene, const SceneDesc& desc, const
                  st.maxDepth > 1 ? "path tracing up to max_depth with Russian roulette"
                                  : "max_depth 1: direct lighting only");
 
+    PhaseMemory memory(stats, "render");
     uint64_t rays0 = scene.rayCount();
     double t0 = nowSeconds();
     std::atomic<uint64_t> spectralPaths{0};

@@ -63,7 +63,8 @@ struct Deposit {
 struct ChunkOut {
     std::vector<Deposit> deposits;
     std::vector<uint32_t> history;
-    std::vector<Ray> rays; // PhotonTracerSettings::recordRaysOf
+    std::vector<Ray> rays; // PhotonTracerSettings::recordRaysEvery
+    std::vector<uint8_t> depths;
     uint64_t traced = 0;
     uint64_t nan = 0;
     uint64_t segments = 0; // intersection rays traced
@@ -114,7 +115,10 @@ void tracePhoton(const TraceContext& ctx, uint64_t index, ChunkOut& out) {
     bool anyDiffuse = false, anySpecular = false;
     for (uint32_t depth = 0; depth < st.maxDepth; ++depth) {
         Hit hit;
-        if (index < st.recordRaysOf) out.rays.push_back(ray);
+        if (st.recordRaysEvery > 0 && index % st.recordRaysEvery == 0) {
+            out.rays.push_back(ray);
+            out.depths.push_back(uint8_t(std::min<uint32_t>(depth, 255)));
+        }
         ++out.segments;
         if (!scene.intersect(ray, hit)) break;
         if (hit.light >= 0) break; // light quads are black
@@ -245,6 +249,7 @@ uint64_t runPass(TraceContext ctx, MapBuilder* caustic, MapBuilder* global, uint
                 out.deposits.clear();
                 out.history.clear();
                 out.rays.clear();
+                out.depths.clear();
                 out.traced = out.nan = out.segments = out.spectral = 0;
                 uint64_t lo = emitted + c * chunk, hi = std::min(emitted + n, lo + chunk);
                 for (uint64_t i = lo; i < hi; ++i) tracePhoton(ctx, i, out);
@@ -256,6 +261,8 @@ uint64_t runPass(TraceContext ctx, MapBuilder* caustic, MapBuilder* global, uint
             result.spectralPhotons += out.spectral;
             segments += out.segments;
             result.recordedRays.insert(result.recordedRays.end(), out.rays.begin(), out.rays.end());
+            result.recordedDepths.insert(result.recordedDepths.end(), out.depths.begin(),
+                                         out.depths.end());
             for (const Deposit& d : out.deposits)
                 (d.map == kCausticMap ? caustic : global)->append(d, out, settings.recordHistories);
         }

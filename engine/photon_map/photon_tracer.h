@@ -46,9 +46,9 @@ struct PhotonTracerSettings {
     // (a light inside a high-IOR stone) makes photons of maxDepth segments each.
     uint64_t maxSegments = 0; // 0 = automatic: max(2^24, 16384 · the pass's targets)
     uint32_t batchSize = 1u << 16;
-    // Benchmarks: record the rays of photons 0 .. recordRaysOf-1 of each pass (to replay them as
-    // bare Embree rays). 0 = off.
-    uint64_t recordRaysOf = 0;
+    // Benchmarks: record the rays of every recordRaysEvery-th photon of each pass (indices 0, k,
+    // 2k, ...: the pass's own mix of rays) to replay them as bare Embree rays. 0 = off.
+    uint64_t recordRaysEvery = 0;
 };
 
 // Why a map's pass stopped emitting.
@@ -86,7 +86,8 @@ struct PhotonPassResult {
     double seconds = 0;
     float referencePower = 0;      // sum of the lights' luminance power (W): global storage scale
     float causticReference = 0;    // expected power of one targeted caustic photon (storage scale)
-    std::vector<Ray> recordedRays; // PhotonTracerSettings::recordRaysOf
+    std::vector<Ray> recordedRays; // PhotonTracerSettings::recordRaysEvery
+    std::vector<uint8_t> recordedDepths; // each recorded ray's segment index (0: emission)
 };
 
 // Traces photons until each requested map holds its target (at a photon boundary: a map takes

@@ -23,6 +23,31 @@ void embreeError(void*, RTCError code, const char* str) {
     spdlog::error("embree error {}: {}", int(code), str ? str : "");
 }
 
+// A closed mesh as the miss check of intersect() sees it. A miss from inside the solid is a ray
+// that slipped through a vertex; a miss from outside is ordinary. For a convex solid (every
+// gem cut here) the planes of its facets decide which, exactly and cheaply; otherwise the box
+// stands in for the solid, and rays leaving its surface pay for a retry they did not need.
+struct ClosedSolid {
+    Bounds3f bounds;
+    std::vector<Vec3f> normals; // convex: its distinct facet planes, dot(n, x) = offset
+    std::vector<float> offsets;
+    // Origins farther out than this from any plane are outside. Spawned rays sit at least
+    // 1e-5 of their triangle's coordinate scale off the surface (offsetRayOrigin): half of the
+    // smallest such clearance separates rays leaving the solid from rays inside it.
+    float outsideAbove = 0;
+    bool convex = false;
+
+    bool contains(const Vec3f& o) const {
+        if (!(o.x > bounds.lo.x && o.y > bounds.lo.y && o.z > bounds.lo.z && o.x < bounds.hi.x &&
+              o.y < bounds.hi.y && o.z < bounds.hi.z))
+            return false;
+        if (!convex) return true;
+        for (size_t i = 0; i < normals.size(); ++i)
+            if (dot(normals[i], o) - offsets[i] > outsideAbove) return false;
+        return true;
+    }
+};
+
 // One geometry's data for hit reconstruction: positions, triangles, unit normals, facet ids.
 struct GeomInfo {
     const Vec3f* positions = nullptr;
@@ -40,10 +65,41 @@ struct GeomInfo {
     std::vector<uint32_t> ownFacets;
     Bounds3f bounds;
     bool closed = false; // every edge shared by exactly two triangles
+    ClosedSolid solid;   // closed meshes only
 };
+
+// The solid of a closed mesh: convex when every vertex lies behind every triangle's plane.
+ClosedSolid closedSolidOf(const GeomInfo& g, size_t nv, size_t nt) {
+    ClosedSolid s;
+    s.bounds = g.bounds;
+    float minScale = kInfinity;
+    for (size_t t = 0; t < nt; ++t) minScale = std::min(minScale, g.errScale[t]);
+    const float scale = maxComponent(vmax(vabs(g.bounds.lo), vabs(g.bounds.hi)));
+    const float tol = 1e-6f * scale;
+    s.convex = nt <= 4096; // large meshes (spheres, scans) keep the box
+    for (size_t t = 0; t < nt && s.convex; ++t) {
+        const Vec3f& n = g.normals[t];
+        float off = dot(n, g.positions[g.triangles[t][0]]);
+        bool known = false;
+        for (size_t i = 0; i < s.normals.size() && !known; ++i)
+            known = dot(s.normals[i], n) > 1 - 1e-6f && std::abs(s.offsets[i] - off) <= tol;
+        if (known) continue;
+        for (size_t v = 0; v < nv && s.convex; ++v)
+            if (dot(n, g.positions[v]) - off > tol) s.convex = false;
+        s.normals.push_back(n);
+        s.offsets.push_back(off);
+    }
+    s.outsideAbove = 0.5e-5f * minScale;
+    // The plane test must resolve that clearance: a float dot() is good to a few ulps of the
+    // coordinates (2.5e-7 of the scale is four).
+    if (!(s.outsideAbove > 4 * 2.5e-7f * scale)) s.convex = false;
+    if (!s.convex) s.normals.clear(), s.offsets.clear();
+    return s;
+}
 
 struct alignas(64) RayCounter {
     std::atomic<uint64_t> n{0};
+    std::atomic<uint64_t> retries{0}; // rays cast again by the vertex check of intersect()
 };
 
 } // namespace
@@ -52,19 +108,20 @@ struct Scene::Impl {
     RTCDevice device = nullptr;
     RTCScene scene = nullptr;
     std::vector<GeomInfo> geoms; // indexed by geomID
-    // Boxes of the closed meshes only: the miss check of intersect() walks just these.
-    std::vector<Bounds3f> closedBounds;
+    // The closed meshes only: the miss check of intersect() walks just these.
+    std::vector<ClosedSolid> closedSolids;
     std::vector<RayCounter> counters;
     ~Impl() {
         if (scene) rtcReleaseScene(scene);
         if (device) rtcReleaseDevice(device);
     }
-    void count() const {
+    RayCounter& slot() const {
         int idx = tbb::this_task_arena::current_thread_index();
         // Power-of-two slot count: a mask, not a division, on every ray.
-        size_t slot = idx < 0 ? 0 : size_t(idx) & (counters.size() - 1);
-        const_cast<RayCounter&>(counters[slot]).n.fetch_add(1, std::memory_order_relaxed);
+        size_t i = idx < 0 ? 0 : size_t(idx) & (counters.size() - 1);
+        return const_cast<RayCounter&>(counters[i]);
     }
+    void count() const { slot().n.fetch_add(1, std::memory_order_relaxed); }
 };
 
 static void addTriangles(RTCDevice device, RTCScene scene, GeomInfo& g, size_t nv, size_t nt,
@@ -116,6 +173,7 @@ static void addTriangles(RTCDevice device, RTCScene scene, GeomInfo& g, size_t n
         g.errScale[t] =
             std::max(maxComponent(vabs(a)), std::max(maxComponent(vabs(b)), maxComponent(vabs(c))));
     }
+    if (g.closed) g.solid = closedSolidOf(g, nv, nt);
 }
 
 Scene::Scene(const SceneDesc& desc, const SpectralContext& spectral)
@@ -240,7 +298,7 @@ Scene::Scene(const SceneDesc& desc, const SpectralContext& spectral)
     }
     m_facetCount = facetOffset;
     for (const GeomInfo& g : im.geoms)
-        if (g.closed) im.closedBounds.push_back(g.bounds);
+        if (g.closed) im.closedSolids.push_back(g.solid);
     // Disabled environment light with no power stays in the list but never gets sampled.
     m_lightSampler = LightSampler(m_lights);
     rtcCommitScene(im.scene);
@@ -297,8 +355,8 @@ bool Scene::intersect(const Ray& ray, Hit& hit) const {
     // closed, outward-facing mesh). Only then retry with the direction tilted by ~1e-6 rad.
     bool suspicious = false;
     if (!found) {
-        for (const Bounds3f& b : im.closedBounds)
-            if (inside(b, ray.o)) {
+        for (const ClosedSolid& solid : im.closedSolids)
+            if (solid.contains(ray.o)) {
                 suspicious = true;
                 break;
             }
@@ -315,6 +373,7 @@ bool Scene::intersect(const Ray& ray, Hit& hit) const {
         for (const Vec3f& tilt : {f.s, f.t, -f.s}) {
             RTCRayHit r2;
             Vec3f d = ray.d + tilt * (2e-6f * len);
+            im.slot().retries.fetch_add(1, std::memory_order_relaxed);
             if (!castRay(im.scene, ray, d, r2)) continue;
             const GeomInfo& g2 = im.geoms[r2.hit.geomID];
             bool ok = !(g2.closed && !inside(g2.bounds, ray.o) &&
@@ -394,8 +453,17 @@ uint64_t Scene::rayCount() const {
     return n;
 }
 
+uint64_t Scene::retryCount() const {
+    uint64_t n = 0;
+    for (auto& c : m_impl->counters) n += c.retries.load(std::memory_order_relaxed);
+    return n;
+}
+
 void Scene::resetRayCount() {
-    for (auto& c : m_impl->counters) c.n.store(0, std::memory_order_relaxed);
+    for (auto& c : m_impl->counters) {
+        c.n.store(0, std::memory_order_relaxed);
+        c.retries.store(0, std::memory_order_relaxed);
+    }
 }
 
 } // namespace gpm

@@ -2,10 +2,10 @@
 // engine's materials and lights, global facet ids. Embree stays behind a pimpl.
 #pragma once
 
+#include "core/ray.h"
 #include "engine/camera/camera.h"
 #include "engine/lights/light.h"
 #include "engine/materials/material.h"
-#include "core/ray.h"
 #include "engine/spectral/spectrum.h"
 #include "scenedesc/scene_desc.h"
 
@@ -84,6 +84,10 @@ public:
     // Rays traced through intersect/occluded since construction (or the last reset), summed
     // over threads. Cheap per-thread counters.
     uint64_t rayCount() const;
+    // Of those, rays intersect() cast again with a tilted direction because the first looked
+    // like a slip through a vertex (not in rayCount): a miss from inside a closed mesh (its
+    // facet planes decide for a convex one, its box otherwise) or a back face hit from outside.
+    uint64_t retryCount() const;
     void resetRayCount();
     double buildSeconds() const { return m_buildSeconds; }
 

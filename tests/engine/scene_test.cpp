@@ -1,6 +1,8 @@
 // The Embree scene: hits, global facet ids, robust spawning (no self-hits, no leaks at edges and
-// vertices of closed meshes, no tunnelling through thin parts), ray counting, and the stats a
-// render gives of its gems.
+// vertices of closed meshes, no tunnelling through thin parts), ray counting and vertex-check
+// retries, the stats a render gives of its gems, and per-phase peak memory.
+#include "core/rng.h"
+#include "core/sampling.h"
 #include "engine/render.h"
 #include "engine/scene/scene.h"
 #include "sceneformat/gems/gem.h"
@@ -175,4 +177,56 @@ TEST(Scene, RenderStatsListEachGemsFacetsByKind) {
     EXPECT_EQ(std::get<std::string>(e->value),
               "73 facets: bezel 8, girdle 16, lower_half 16, pavilion_main 8, star 8, table 1, "
               "upper_half 16");
+}
+
+// The vertex check re-casts only rays that may have slipped through a closed mesh. Rays leaving
+// a convex stone's surface outward (a photon escaping towards the sky) are told apart from rays
+// inside it by the facet planes, so their misses cost no retry; rays inside still get one where
+// they need it (RaysThroughVerticesAndEdgesOfClosedMeshDoNotLeak holds with the same check).
+TEST(Scene, RaysLeavingAConvexStoneAreNotCastAgain) {
+    SceneDesc s = test::baseScene(8, 8, 1);
+    int glass = test::addMaterial(s, test::glass("glass", 1.5));
+    GemDesc g; // the round brilliant's defaults
+    test::addMesh(s, generateGem(g), glass, ObjectType::Gem);
+    Scene scene(s, SpectralContext{});
+    const Vec3f c = scene.boundingCenter();
+    Rng rng(11, 0);
+    int escaped = 0;
+    for (int i = 0; i < 2000; ++i) {
+        // From inside the stone to its surface, then out again along a random outward direction.
+        Vec3f d = sampleUniformSphere(rng.uniform2());
+        Hit h;
+        ASSERT_TRUE(scene.intersect(Ray{c, d}, h));
+        Vec3f out = sampleUniformSphere(rng.uniform2());
+        if (dot(out, h.ng) < 0) out = -out;
+        Hit h2;
+        escaped += !scene.intersect(spawnRay(h, out), h2);
+    }
+    EXPECT_EQ(escaped, 2000) << "a ray leaving a convex solid met it again";
+    EXPECT_EQ(scene.retryCount(), 0u);
+    // Rays from inside aimed at every vertex still never escape.
+    const MeshData& m = *scene.objects()[0].mesh;
+    for (const Vec3f& p : m.positions) expectNoLeak(scene, c, p);
+}
+
+// Per-phase peaks: each phase reports one, none exceeds the process's peak, and a phase that
+// holds 64 MiB reports at least that much.
+TEST(Scene, EachPhaseReportsItsPeakMemory) {
+    RenderStats stats;
+    {
+        ScopedPhase phase(stats, "hold");
+        std::vector<char> block(size_t(64) << 20, 1);
+        for (size_t i = 0; i < block.size(); i += 4096) block[i] = char(i);
+        phase.stop();
+        ASSERT_EQ(block[4096], char(4096 & 0xff));
+    }
+    { ScopedPhase phase(stats, "idle"); }
+    const double hold = stats.number("memory", "peak_rss_hold");
+    const double idle = stats.number("memory", "peak_rss_idle");
+    EXPECT_GE(hold, 64.0 * 1048576.0);
+    EXPECT_GT(idle, 0.0);
+    EXPECT_LT(idle, hold - 32.0 * 1048576.0) << "the idle phase saw the earlier phase's block";
+    // The kernel's RSS counters are cached per thread and synced every 64 faults: readings of
+    // one peak can differ by a few hundred KiB.
+    EXPECT_GE(double(peakRssBytes()), hold - 1048576.0);
 }

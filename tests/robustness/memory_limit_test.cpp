@@ -92,7 +92,7 @@ TEST(MemoryLimit, EstimateBoundsTheMemoryARenderReports) {
         gpm::RenderResult r = gpm::test::renderFinite(s);
         double reported = 0;
         for (auto& e : r.stats.entries())
-            if (e.section == "memory" && e.key != "peak_rss")
+            if (e.section == "memory" && e.key.rfind("peak_rss", 0) != 0)
                 if (auto* v = std::get_if<int64_t>(&e.value)) reported += double(*v);
         const double estimate = double(gpm::estimateMemoryBytes(s));
         std::printf("[          ] %s: reported %.1f MiB of maps, estimate %.1f MiB\n", integ,

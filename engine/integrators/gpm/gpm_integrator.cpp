@@ -207,6 +207,7 @@ Vec3f GpmIntegrator::extraAov(Aov a, const Hit& hit, const Vec3f& n,
 void GpmIntegrator::buildLookups(PhotonPassResult& pass, const Scene& scene, const SceneDesc& desc,
                                  const RenderControl& control, RenderStats& stats) {
     const GroupingSettings& gs = desc.render.grouping;
+    PhaseMemory memory(stats, "grouping");
     m_causticLookup = m_globalLookup = nullptr;
     double cluster = 0, merge = 0;
     uint32_t rounds = 0;

@@ -249,6 +249,7 @@ Image PhotonMapIntegrator::renderPass(const Scene& scene, const SceneDesc& desc,
     const PhotonLookup* global = m_globalLookup;
     tbb::enumerable_thread_specific<QueryThreadState> threads;
 
+    PhaseMemory memory(stats, "render");
     uint64_t rays0 = scene.rayCount();
     double t0 = nowSeconds();
     const float reuse = spp > 1 ? ps.pixelReuse : 0.0f;
