@@ -15,6 +15,11 @@ Vec2f sampleConcentricDisk(const Vec2f& u);
 Vec3f sampleUniformSphere(const Vec2f& u);
 // Uniform direction in the cone around +z with cos θ >= cosMax.
 Vec3f sampleUniformCone(const Vec2f& u, float cosMax);
+// Uniform barycentrics (b1, b2) on a triangle (point = (1 - b1 - b2)·a + b1·b + b2·c).
+inline Vec2f sampleUniformTriangle(const Vec2f& u) {
+    float s = std::sqrt(u.x);
+    return {s * (1 - u.y), s * u.y};
+}
 
 // Element i of the golden-ratio (R1) sequence rotated by `offset`: frac(offset + i·φ⁻¹). Any
 // run of consecutive elements is evenly spread over [0,1) (the low-discrepancy stratification

@@ -97,7 +97,7 @@ void tracePhoton(const TraceContext& ctx, uint64_t index, ChunkOut& out) {
     const Light& light = scene.lights()[size_t(li)];
     LightEmissionSample es;
     if (ctx.targeted) {
-        if (!ctx.targeted->sample(light, rng, wl, es)) return;
+        if (!ctx.targeted->sample(size_t(li), rng, wl, es)) return;
     } else {
         Vec2f uPos = rng.uniform2();
         Vec2f uDir = rng.uniform2();

@@ -1,6 +1,8 @@
 // Caustic emission aimed at the specular objects' bounding spheres.
 #include "engine/photon_map/targeted_emitter.h"
 
+#include "core/sampling.h"
+#include "engine/scene/convex_solid.h"
 #include "engine/scene/scene.h"
 
 #include <algorithm>
@@ -9,13 +11,25 @@
 
 namespace gpm {
 
+namespace {
+// The objects that are caustic targets, in the order of specularSpheres.
+std::vector<size_t> specularObjects(const Scene& scene) {
+    std::vector<size_t> out;
+    for (size_t i = 0; i < scene.objects().size(); ++i) {
+        const SceneObject& o = scene.objects()[i];
+        if (scene.materials()[o.materialIndex].isSpecular() && o.mesh && !o.mesh->positions.empty())
+            out.push_back(i);
+    }
+    return out;
+}
+} // namespace
+
 std::vector<TargetSphere> specularSpheres(const Scene& scene) {
     std::vector<TargetSphere> out;
-    for (const SceneObject& o : scene.objects()) {
-        if (!scene.materials()[o.materialIndex].isSpecular() || !o.mesh) continue;
+    for (size_t oi : specularObjects(scene)) {
+        const SceneObject& o = scene.objects()[oi];
         Bounds3f b;
         for (const Vec3f& p : o.mesh->positions) b.expand(p);
-        if (b.empty()) continue;
         // The box centre's sphere is loose for a tilted stone (photons aimed into it that miss
         // the stone are wasted): refine the centre by Badoiu-Clarkson steps towards the farthest
         // vertex, keep the smaller sphere. Any centre works: the radius is its farthest vertex.
@@ -62,6 +76,7 @@ bool rayMeetsAny(const Ray& ray, const std::vector<TargetSphere>& spheres) {
 TargetedEmitter::TargetedEmitter(const Scene& scene, std::vector<TargetSphere> spheres,
                                  uint64_t seed)
     : m_scene(scene), m_spheres(std::move(spheres)) {
+    buildFacetTargets(scene);
     const auto& lights = scene.lights();
     std::vector<double> w(lights.size(), 0.0);
     double wmax = 0;
@@ -73,7 +88,7 @@ TargetedEmitter::TargetedEmitter(const Scene& scene, std::vector<TargetSphere> s
             Rng rng(seed ^ 0x9e3779b97f4a7c15ull, l, uint64_t(k));
             SampledWavelengths wl = scene.spectral().deferWavelengths(rng.uniform());
             LightEmissionSample es;
-            if (sample(lights[l], rng, wl, es)) sum += std::max(0.0f, es.power.average());
+            if (sample(l, rng, wl, es)) sum += std::max(0.0f, es.power.average());
         }
         w[l] = sum / m;
         wmax = std::max(wmax, w[l]);
@@ -96,8 +111,9 @@ TargetedEmitter::TargetedEmitter(const Scene& scene, std::vector<TargetSphere> s
     m_reference = float(wmax > 0 ? total : 0.0);
 }
 
-bool TargetedEmitter::sample(const Light& light, Rng& rng, SampledWavelengths& wl,
+bool TargetedEmitter::sample(size_t lightIndex, Rng& rng, SampledWavelengths& wl,
                              LightEmissionSample& es) const {
+    const Light& light = m_scene.lights()[lightIndex];
     Vec2f uPos = rng.uniform2(), uDir = rng.uniform2();
     Vec2f uT = rng.uniform2();
     float uPick = rng.uniform();
@@ -109,8 +125,18 @@ bool TargetedEmitter::sample(const Light& light, Rng& rng, SampledWavelengths& w
     case LightType::Point:
     case LightType::Area: {
         Vec3f p = es.ray.o;
-        Vec3f d = coneSample(p, m_spheres[j], uT);
-        float pdf = conePdf(p, d, j);
+        Vec3f d;
+        float pdfJ = 0;
+        if (!m_facets[j].cdf.empty() && !m_facets[j].cdf[lightIndex].empty()) {
+            // The rest of uPick past the target choice picks the facet.
+            float uSub = std::min(uPick * float(k) - float(j), 0x1.fffffep-1f);
+            if (!facetSample(j, lightIndex, p, uSub, uT, d, pdfJ)) return false;
+        } else {
+            d = coneSample(p, m_spheres[j], uT);
+            Vec3f axis;
+            pdfJ = 1.0f / (2.0f * kPi * (1.0f - cosMax(p, m_spheres[j], axis)));
+        }
+        float pdf = mixturePdf(lightIndex, p, d, j, pdfJ);
         if (!(pdf > 0)) return false;
         if (light.type() == LightType::Point) {
             es.power *= 1.0f / (4.0f * kPi * pdf); // isotropic: power was Φ
@@ -170,14 +196,161 @@ Vec3f TargetedEmitter::coneSample(const Vec3f& p, const TargetSphere& s, const V
     return normalize(Frame(axis).toWorld(sampleUniformCone(u, cm)));
 }
 
-float TargetedEmitter::conePdf(const Vec3f& p, const Vec3f& d, size_t j) const {
-    float pdf = 0;
-    for (size_t i = 0; i < m_spheres.size(); ++i) {
+float TargetedEmitter::mixturePdf(size_t light, const Vec3f& p, const Vec3f& d, size_t j,
+                                  float pdfJ) const {
+    const size_t k = m_spheres.size();
+    if (k == 1) return pdfJ;
+    float pdf = pdfJ; // target j produced d: it counts whatever the float tests below say
+    for (size_t i = 0; i < k; ++i)
+        if (i != j) pdf += targetPdf(i, light, p, d);
+    return pdf / float(k);
+}
+
+float TargetedEmitter::targetPdf(size_t i, size_t light, const Vec3f& p, const Vec3f& d) const {
+    const FacetTarget& ft = m_facets[i];
+    if (ft.cdf.empty() || ft.cdf[light].empty()) {
+        // The sphere's cone, with the whole sphere of directions from inside it.
         Vec3f axis;
         float cm = cosMax(p, m_spheres[i], axis);
-        if (i == j || dot(d, axis) >= cm) pdf += 1.0f / (2.0f * kPi * (1.0f - cm));
+        return cm <= -1.0f || dot(d, axis) >= cm ? 1.0f / (2.0f * kPi * (1.0f - cm)) : 0.0f;
     }
-    return pdf / float(m_spheres.size());
+    float tIn, tOut;
+    uint32_t in, out;
+    if (!ft.solid->slab(p, d, tIn, in, tOut, out) || !(tIn > 0)) return 0.0f;
+    float cosF = -dot(d, ft.solid->normals[in]);
+    if (!(cosF > 0)) return 0.0f;
+    return ft.pmf[light][in] / ft.planeArea[in] * (tIn * tIn) / cosF;
+}
+
+void TargetedEmitter::buildFacetTargets(const Scene& scene) {
+    const std::vector<size_t> objects = specularObjects(scene);
+    m_facets.assign(m_spheres.size(), FacetTarget{});
+    if (objects.size() != m_spheres.size()) return; // spheres from elsewhere: cones only
+    const auto& lights = scene.lights();
+    for (size_t j = 0; j < objects.size(); ++j) {
+        const ConvexSolid* solid = scene.convexSolid(objects[j]);
+        const MeshData& mesh = *scene.objects()[objects[j]].mesh;
+        if (!solid || solid->planeOfTriangle.size() != mesh.triangles.size()) continue;
+        FacetTarget& ft = m_facets[j];
+        const size_t np = solid->planes();
+        ft.solid = solid;
+        ft.planeArea.assign(np, 0.0f);
+        ft.planeBegin.assign(np + 1, 0);
+        for (uint32_t pl : solid->planeOfTriangle) ++ft.planeBegin[pl + 1];
+        for (size_t i = 0; i < np; ++i) ft.planeBegin[i + 1] += ft.planeBegin[i];
+        std::vector<uint32_t> fill(ft.planeBegin.begin(), ft.planeBegin.end() - 1);
+        ft.triangle.resize(mesh.triangles.size());
+        ft.triangleCdf.resize(mesh.triangles.size());
+        std::vector<Vec3f> centroid(np, Vec3f(0, 0, 0));
+        for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+            const auto& tri = mesh.triangles[t];
+            std::array<Vec3f, 3> v = {mesh.positions[tri[0]], mesh.positions[tri[1]],
+                                      mesh.positions[tri[2]]};
+            uint32_t pl = solid->planeOfTriangle[t];
+            float a = 0.5f * length(cross(v[1] - v[0], v[2] - v[0]));
+            ft.triangle[fill[pl]] = v;
+            ft.triangleCdf[fill[pl]++] = a;
+            ft.planeArea[pl] += a;
+            centroid[pl] += (v[0] + v[1] + v[2]) * (a / 3.0f);
+        }
+        for (size_t i = 0; i < np; ++i) {
+            float acc = 0;
+            for (uint32_t t = ft.planeBegin[i]; t < ft.planeBegin[i + 1]; ++t)
+                ft.triangleCdf[t] = (acc += ft.triangleCdf[t]) / std::max(ft.planeArea[i], 1e-30f);
+            if (ft.planeBegin[i + 1] > ft.planeBegin[i])
+                ft.triangleCdf[ft.planeBegin[i + 1] - 1] = 1;
+            if (ft.planeArea[i] > 0) centroid[i] = centroid[i] / ft.planeArea[i];
+        }
+        ft.pmf.assign(lights.size(), {});
+        ft.cdf.assign(lights.size(), {});
+        for (size_t l = 0; l < lights.size(); ++l) {
+            const Light& L = lights[l];
+            std::vector<Vec3f> corners;
+            if (L.type() == LightType::Point) {
+                corners = {L.position()};
+            } else if (L.type() == LightType::Area) {
+                // The stone must lie wholly in front of the light's plane: a quad cutting
+                // through it could emit from inside, where no facet faces the light point.
+                const TargetSphere& sp = m_spheres[j];
+                if (!(dot(sp.c - L.corner(), L.normal()) > sp.r)) continue;
+                Vec3f c = L.corner();
+                corners = {c, c + L.edgeU(), c + L.edgeU() + L.edgeV(), c + L.edgeV()};
+            } else {
+                continue;
+            }
+            // A facet is chosen by roughly its solid angle from the light's corners. Any weight
+            // works if every facet that faces some point of the light gets one: facing is
+            // affine in the light point, so such a facet faces one of the corners.
+            std::vector<float> w(np, 0.0f);
+            double total = 0;
+            bool inside = false;
+            for (const Vec3f& c : corners) {
+                float outMost = -kInfinity;
+                for (size_t i = 0; i < np; ++i) outMost = std::max(outMost, solid->distance(i, c));
+                inside |= !(outMost > 0);
+            }
+            if (inside) continue; // a light point inside the stone: the sphere's cone
+            for (size_t i = 0; i < np; ++i) {
+                double sum = 0;
+                for (const Vec3f& c : corners) {
+                    float h = solid->distance(i, c);
+                    if (!(h > 0)) continue;
+                    double r = std::max(double(length(c - centroid[i])), 1e-12);
+                    sum += double(h) / (r * r * r);
+                }
+                if (sum > 0 && ft.planeArea[i] > 0)
+                    w[i] = float(double(ft.planeArea[i]) * sum), total += double(w[i]);
+            }
+            if (!(total > 0)) continue;
+            // Every facing facet keeps a floor share: a tiny weight would make a huge power.
+            float floor = float(1e-3 * total / double(np));
+            total = 0;
+            for (float& x : w)
+                if (x > 0) x = std::max(x, floor), total += double(x);
+            std::vector<float>& pmf = ft.pmf[l];
+            std::vector<float>& cdf = ft.cdf[l];
+            pmf.resize(np), cdf.resize(np);
+            double acc = 0;
+            for (size_t i = 0; i < np; ++i) {
+                pmf[i] = float(double(w[i]) / total);
+                acc += double(w[i]) / total;
+                cdf[i] = float(acc);
+            }
+            cdf.back() = 1.0f;
+        }
+    }
+}
+
+bool TargetedEmitter::facetSample(size_t j, size_t light, const Vec3f& p, float u, const Vec2f& uT,
+                                  Vec3f& d, float& pdf) const {
+    const FacetTarget& ft = m_facets[j];
+    const std::vector<float>& cdf = ft.cdf[light];
+    const std::vector<float>& pmf = ft.pmf[light];
+    size_t f = size_t(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin());
+    f = std::min(f, cdf.size() - 1);
+    while (f > 0 && pmf[f] == 0) --f;
+    if (!(pmf[f] > 0)) return false;
+    // A facet facing away from this light point: the line through it entered elsewhere, and
+    // only the entry facet's density is counted, so the sample is dropped (it carries nothing).
+    const float h = ft.solid->distance(f, p);
+    if (!(h > 0)) return false;
+    float lo = f > 0 ? cdf[f - 1] : 0.0f;
+    float u2 = std::clamp((u - lo) / pmf[f], 0.0f, 0x1.fffffep-1f);
+    const float* tc = ft.triangleCdf.data();
+    uint32_t t =
+        uint32_t(std::upper_bound(tc + ft.planeBegin[f], tc + ft.planeBegin[f + 1], u2) - tc);
+    t = std::min(t, ft.planeBegin[f + 1] - 1);
+    const std::array<Vec3f, 3>& v = ft.triangle[t];
+    Vec2f b = sampleUniformTriangle(uT);
+    Vec3f x = v[0] * (1 - b.x - b.y) + v[1] * b.x + v[2] * b.y;
+    Vec3f to = x - p;
+    float r2 = lengthSquared(to);
+    if (!(r2 > 0)) return false;
+    d = to / std::sqrt(r2);
+    float cosF = -dot(d, ft.solid->normals[f]);
+    if (!(cosF > 0)) return false;
+    pdf = pmf[f] / ft.planeArea[f] * r2 / cosF;
+    return std::isfinite(pdf) && pdf > 0;
 }
 
 } // namespace gpm

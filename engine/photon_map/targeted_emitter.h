@@ -10,6 +10,7 @@
 #include "engine/spectral/spectrum.h"
 
 #include <algorithm>
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -17,6 +18,7 @@
 namespace gpm {
 
 class Scene;
+struct ConvexSolid;
 
 // A target: a specular object's bounding sphere.
 struct TargetSphere {
@@ -29,10 +31,13 @@ std::vector<TargetSphere> specularSpheres(const Scene& scene);
 // Whether the ray (the half-line from its origin) meets any of the spheres.
 bool rayMeetsAny(const Ray& ray, const std::vector<TargetSphere>& spheres);
 
-// Emission aimed at the specular objects' bounding spheres: only a photon whose first segment
-// meets a specular object can become a caustic photon, so the caustic pass samples just those
-// directions (origins, for the environment) and divides by the restricted pdf. Overlapping
-// targets are handled by the mixture pdf over all spheres.
+// Emission aimed at the specular objects: only a photon whose first segment meets a specular
+// object can become a caustic photon, so the caustic pass samples just those directions (origins,
+// for the environment) and divides by the restricted pdf. From a point or area light a closed
+// convex target (every gem cut) is aimed at exactly: a facet facing the light point is chosen,
+// then a point on it, so every photon meets the stone (the direction's pdf is that facet's
+// alone: a line enters a convex solid through one facet, and facets facing away are never
+// kept). Other targets get the cone of their bounding sphere; several targets, the mixture pdf.
 class TargetedEmitter {
 public:
     // The light choice by each light's flux towards the targets, estimated with the sampler
@@ -53,18 +58,34 @@ public:
 
     // A targeted emission sample from `light`; es.power already divided by the restricted pdf
     // (not by the light choice). False: the sample carries nothing.
-    bool sample(const Light& light, Rng& rng, SampledWavelengths& wl,
-                LightEmissionSample& es) const;
+    bool sample(size_t lightIndex, Rng& rng, SampledWavelengths& wl, LightEmissionSample& es) const;
 
 private:
+    // A closed convex target's facets: planes, their areas, and their triangles by plane.
+    struct FacetTarget {
+        const ConvexSolid* solid = nullptr;
+        std::vector<float> planeArea;
+        std::vector<uint32_t> planeBegin;           // triangles of plane i: [begin[i], begin[i+1])
+        std::vector<std::array<Vec3f, 3>> triangle; // grouped by plane
+        std::vector<float> triangleCdf;             // within its plane, ending at 1
+        // Per light: the facet choice (pmf and cdf over planes); empty: the light faces no facet
+        // (or is no point or area light), the bounding sphere's cone stands in.
+        std::vector<std::vector<float>> pmf, cdf;
+    };
+    void buildFacetTargets(const Scene& scene);
+    bool facetSample(size_t j, size_t light, const Vec3f& p, float u, const Vec2f& uT, Vec3f& d,
+                     float& pdf) const;
+    // Target i's solid-angle pdf of direction d from light point p (0: d misses it).
+    float targetPdf(size_t i, size_t light, const Vec3f& p, const Vec3f& d) const;
     static Vec3f project(const Vec3f& c, const Vec3f& d, const Vec3f& plane);
     static float cosMax(const Vec3f& p, const TargetSphere& s, Vec3f& axis);
     static Vec3f coneSample(const Vec3f& p, const TargetSphere& s, const Vec2f& u);
-    // Mixture pdf of coneSample over all targets; target j always counts (it produced d).
-    float conePdf(const Vec3f& p, const Vec3f& d, size_t j) const;
+    // Mixture pdf over all targets of the direction d target j produced with pdf pdfJ.
+    float mixturePdf(size_t light, const Vec3f& p, const Vec3f& d, size_t j, float pdfJ) const;
 
     const Scene& m_scene;
     std::vector<TargetSphere> m_spheres;
+    std::vector<FacetTarget> m_facets; // per target (solid null: the sphere only)
     std::vector<float> m_pmf, m_cdf;
     float m_reference = 0;
 };

@@ -2,6 +2,7 @@
 #include "engine/scene/scene.h"
 
 #include "engine/lights/studio.h"
+#include "engine/scene/convex_solid.h"
 
 #include "core/stats.h"
 
@@ -29,21 +30,18 @@ void embreeError(void*, RTCError code, const char* str) {
 // stands in for the solid, and rays leaving its surface pay for a retry they did not need.
 struct ClosedSolid {
     Bounds3f bounds;
-    std::vector<Vec3f> normals; // convex: its distinct facet planes, dot(n, x) = offset
-    std::vector<float> offsets;
+    ConvexSolid solid; // convex: its facet planes
     // Origins farther out than this from any plane are outside. Spawned rays sit at least
     // 1e-5 of their triangle's coordinate scale off the surface (offsetRayOrigin): half of the
     // smallest such clearance separates rays leaving the solid from rays inside it.
     float outsideAbove = 0;
-    bool convex = false;
 
     bool contains(const Vec3f& o) const {
         if (!(o.x > bounds.lo.x && o.y > bounds.lo.y && o.z > bounds.lo.z && o.x < bounds.hi.x &&
               o.y < bounds.hi.y && o.z < bounds.hi.z))
             return false;
-        if (!convex) return true;
-        for (size_t i = 0; i < normals.size(); ++i)
-            if (dot(normals[i], o) - offsets[i] > outsideAbove) return false;
+        for (size_t i = 0; i < solid.planes(); ++i)
+            if (solid.distance(i, o) > outsideAbove) return false;
         return true;
     }
 };
@@ -68,32 +66,18 @@ struct GeomInfo {
     ClosedSolid solid;   // closed meshes only
 };
 
-// The solid of a closed mesh: convex when every vertex lies behind every triangle's plane.
+// The solid of a closed mesh: its facet planes when convex, else the box alone.
 ClosedSolid closedSolidOf(const GeomInfo& g, size_t nv, size_t nt) {
     ClosedSolid s;
     s.bounds = g.bounds;
+    s.solid = convexSolidOf(g.positions, nv, g.triangles, nt, g.normals.data());
     float minScale = kInfinity;
     for (size_t t = 0; t < nt; ++t) minScale = std::min(minScale, g.errScale[t]);
     const float scale = maxComponent(vmax(vabs(g.bounds.lo), vabs(g.bounds.hi)));
-    const float tol = 1e-6f * scale;
-    s.convex = nt <= 4096; // large meshes (spheres, scans) keep the box
-    for (size_t t = 0; t < nt && s.convex; ++t) {
-        const Vec3f& n = g.normals[t];
-        float off = dot(n, g.positions[g.triangles[t][0]]);
-        bool known = false;
-        for (size_t i = 0; i < s.normals.size() && !known; ++i)
-            known = dot(s.normals[i], n) > 1 - 1e-6f && std::abs(s.offsets[i] - off) <= tol;
-        if (known) continue;
-        for (size_t v = 0; v < nv && s.convex; ++v)
-            if (dot(n, g.positions[v]) - off > tol) s.convex = false;
-        s.normals.push_back(n);
-        s.offsets.push_back(off);
-    }
     s.outsideAbove = 0.5e-5f * minScale;
     // The plane test must resolve that clearance: a float dot() is good to a few ulps of the
     // coordinates (2.5e-7 of the scale is four).
-    if (!(s.outsideAbove > 4 * 2.5e-7f * scale)) s.convex = false;
-    if (!s.convex) s.normals.clear(), s.offsets.clear();
+    if (!(s.outsideAbove > 4 * 2.5e-7f * scale)) s.solid = ConvexSolid{};
     return s;
 }
 
@@ -451,6 +435,12 @@ uint64_t Scene::rayCount() const {
     uint64_t n = 0;
     for (auto& c : m_impl->counters) n += c.n.load(std::memory_order_relaxed);
     return n;
+}
+
+const ConvexSolid* Scene::convexSolid(size_t objectIndex) const {
+    if (objectIndex >= m_objects.size()) return nullptr;
+    const GeomInfo& g = m_impl->geoms[objectIndex]; // objects are geometries 0 .. n-1
+    return g.closed && g.solid.solid.convex ? &g.solid.solid : nullptr;
 }
 
 uint64_t Scene::retryCount() const {

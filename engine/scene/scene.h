@@ -15,6 +15,8 @@
 
 namespace gpm {
 
+struct ConvexSolid;
+
 struct Bounds3f {
     Vec3f lo{kInfinity, kInfinity, kInfinity};
     Vec3f hi{-kInfinity, -kInfinity, -kInfinity};
@@ -88,6 +90,9 @@ public:
     // like a slip through a vertex (not in rayCount): a miss from inside a closed mesh (its
     // facet planes decide for a convex one, its box otherwise) or a back face hit from outside.
     uint64_t retryCount() const;
+    // Object i's mesh as a convex solid (its facet planes), or null: not closed, not convex, or
+    // too many triangles to test (engine/scene/convex_solid.h).
+    const ConvexSolid* convexSolid(size_t objectIndex) const;
     void resetRayCount();
     double buildSeconds() const { return m_buildSeconds; }
 

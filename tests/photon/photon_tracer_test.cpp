@@ -225,3 +225,46 @@ objects:
                     (unsigned long long)plain.pass.caustic.emitted);
     }
 }
+
+TEST(PhotonTracer, CausticPhotonsAimedAtAConvexStoneAllMeetIt) {
+    // A tilted round brilliant (closed and convex: aimed at facet by facet) on a floor, under an
+    // area light and a point light. Every traced caustic-pass photon's first segment meets the
+    // stone, and the caustic flux equals plain emission's.
+    const std::string yaml = R"(version: 1
+render: {integrator: pm}
+camera: {from: [0, 3, 3], to: [0, 0, 0]}
+materials: {floor: {type: matte, color: 0.7}, glass: {type: dielectric, ior: 2.0}}
+lights:
+  - {type: area, center: [1.0, 1.8, 0.5], size: [0.4, 0.3], normal: [-1.0, -1.55, -0.5], power: 20}
+  - {type: point, position: [-0.6, 1.5, 0.4], power: 10}
+objects:
+  - {type: quad, material: floor, vertices: [[-3, 0, -3], [-3, 0, 3], [3, 0, 3], [3, 0, -3]]}
+  - {type: gem, cut: brilliant, diameter: 1.0, material: glass,
+     transform: [{rotate: {axis: [1, 0, 0], degrees: 20}}, {translate: [0, 0.42, 0]}]}
+)";
+    PhotonTracerSettings st; // no global map: every traced photon is the caustic pass's
+    st.causticTarget = 40000;
+    st.maxDepth = 12;
+    st.recordRaysEvery = 3;
+    Traced aimed = trace(yaml, st);
+    ASSERT_NE(aimed.scene->convexSolid(1), nullptr) << "the brilliant is a convex solid";
+    size_t traced = 0, hitStone = 0;
+    for (size_t i = 0; i < aimed.pass.recordedRays.size(); ++i) {
+        if (aimed.pass.recordedDepths[i] != 0) continue;
+        Hit h;
+        ++traced;
+        hitStone += aimed.scene->intersect(aimed.pass.recordedRays[i], h) && h.object == 1;
+    }
+    ASSERT_GT(traced, 1000u);
+    EXPECT_GE(double(hitStone), 0.999 * double(traced));
+    st.recordRaysEvery = 0;
+    st.targetCaustics = false;
+    Traced plain = trace(yaml, st);
+    Vec3d a = storedFlux(aimed.pass.caustic), b = storedFlux(plain.pass.caustic);
+    ASSERT_GT(b.y, 0);
+    EXPECT_NEAR(a.y / b.y, 1.0, 0.03);
+    std::printf("first segments meeting the stone: %zu of %zu; caustic flux aimed %.5f plain "
+                "%.5f, emitted %llu vs %llu\n",
+                hitStone, traced, a.y, b.y, (unsigned long long)aimed.pass.caustic.emitted,
+                (unsigned long long)plain.pass.caustic.emitted);
+}
