@@ -211,12 +211,12 @@ float misEmissionWeight(const Scene& scene, int lightIndex, const Vec3f& prevP, 
 }
 
 SpecularChain followSpecularChain(const Scene& scene, Ray ray, SampledWavelengths& wl, Rng& rng,
-                                  uint32_t maxDepth) {
+                                  uint32_t maxDepth, FirstHitCache* first) {
     SpecularChain c;
     if (!wl.spectral) c.throughput.v[3] = 0; // RGB in v[0..2] until a dispersive interface
-    for (;;) {
+    for (bool camera = true;; camera = false) {
         Hit h;
-        if (!scene.intersect(ray, h)) {
+        if (!(camera ? intersectFirst(scene, ray, h, first) : scene.intersect(ray, h))) {
             if (const Light* env = scene.environment())
                 c.emitted += c.throughput * env->Le(ray.d, wl);
             return c;

@@ -205,8 +205,26 @@ struct SpecularChain {
     uint32_t depth = 0;       // bounces taken
     bool viaSpecular = false; // at least one delta bounce before `hit`
 };
+// The camera ray's hit, kept across the dispersion splits of one sample: their traces start
+// from the same random numbers, so they cast the same camera ray and part only at the first
+// dispersive surface. The first trace casts it; the replays read it (fewer rays, same image).
+struct FirstHitCache {
+    bool valid = false, found = false;
+    Hit hit;
+};
+inline bool intersectFirst(const Scene& scene, const Ray& ray, Hit& h, FirstHitCache* cache) {
+    if (!cache) return scene.intersect(ray, h);
+    if (!cache->valid) {
+        cache->found = scene.intersect(ray, cache->hit);
+        cache->valid = true;
+    }
+    h = cache->hit;
+    return cache->found;
+}
+
+// `first` (may be null): the camera ray's hit, shared by a sample's dispersion splits.
 SpecularChain followSpecularChain(const Scene& scene, Ray ray, SampledWavelengths& wl, Rng& rng,
-                                  uint32_t maxDepth);
+                                  uint32_t maxDepth, FirstHitCache* first = nullptr);
 
 // Names of the AOV layers an integrator writes for the requested list (e.g. "direct").
 std::vector<std::string> aovNames(const std::vector<Aov>& aovs);

@@ -7,7 +7,7 @@
 namespace gpm {
 
 PathSample tracePath(const Scene& scene, Ray ray, SampledWavelengths& wl, Rng& rng,
-                     const PathTracerSettings& st) {
+                     const PathTracerSettings& st, FirstHitCache* first) {
     PathSample out;
     const SpectralContext& sc = scene.spectral();
     SampledSpectrum beta(1.0f);
@@ -28,7 +28,7 @@ PathSample tracePath(const Scene& scene, Ray ray, SampledWavelengths& wl, Rng& r
     };
     for (uint32_t depth = 0;;) {
         Hit h;
-        if (!scene.intersect(ray, h)) {
+        if (!(firstVertex ? intersectFirst(scene, ray, h, first) : scene.intersect(ray, h))) {
             if (const Light* env = scene.environment()) {
                 float w = specular ? 1.0f
                                    : misEmissionWeight(scene, scene.environmentIndex(), prevP,
@@ -188,11 +188,12 @@ RenderResult PathTracer::render(const Scene& scene, const SceneDesc& desc, const
         const float wlOffset = pixelWavelengthOffset(st.seed, W, x, y);
         for (uint32_t s = 0; s < sink.samples(); ++s) {
             PathRgb sum;
+            FirstHitCache firstHit;
             const uint32_t traced = traceDispersionSplits(
                 sc, splits, goldenSequence(wlOffset, s), pixelRng(st.seed, W, x, y, s), committed,
                 [&](Rng& rng, SampledWavelengths& wl, uint32_t k) {
                     Ray ray = generateCameraRay(scene, x, y, rng);
-                    const PathSample ps = tracePath(scene, ray, wl, rng, st);
+                    const PathSample ps = tracePath(scene, ray, wl, rng, st, &firstHit);
                     sum.add(sc, ps, wl);
                     if (k == 0) sum.albedo = ps.albedo, sum.normal = ps.normal;
                 });

@@ -24,8 +24,9 @@ struct PathSample {
 };
 
 // Radiance along one camera ray (exposed for tests and benchmarks).
+// `first` (may be null): the camera ray's hit, shared by a sample's dispersion splits.
 PathSample tracePath(const Scene& scene, Ray ray, SampledWavelengths& wl, Rng& rng,
-                     const PathTracerSettings& settings);
+                     const PathTracerSettings& settings, FirstHitCache* first = nullptr);
 
 class PathTracer final : public Integrator {
 public:

@@ -2,7 +2,9 @@
 // wavelengths is traced again from the same random numbers for the other heroes of its set and
 // the traces averaged. The mean stays (z-test against one trace per sample), the colour noise in
 // the stone falls, and a path that never commits is traced once.
+#include "engine/integrators/integrator.h"
 #include "engine/render.h"
+#include "engine/scene/scene.h"
 #include "tests/engine/test_scenes.h"
 
 #include <gtest/gtest.h>
@@ -119,4 +121,31 @@ TEST(DispersionSplits, OnlyCommittedSamplesAreTracedAgain) {
     const RenderResult a = render(plain), b = render(once);
     EXPECT_EQ(a.stats.number("counts", "dispersion_replays"), 0);
     EXPECT_TRUE(a.image.pixels == b.image.pixels);
+}
+
+// The replays of a sample cast the same camera ray as its first trace: they read its hit from
+// the sample's FirstHitCache instead of casting it again.
+TEST(DispersionSplits, ReplaysReadTheCameraRaysHitInsteadOfCastingIt) {
+    const SceneDesc d = stoneScene(IntegratorKind::Pt, 4, 1);
+    Scene scene(d, SpectralContext{});
+    const Ray ray{d.camera.from, normalize(Vec3f(0, 0.3f, 0) - d.camera.from)};
+    Hit direct;
+    ASSERT_TRUE(scene.intersect(ray, direct));
+    FirstHitCache cache;
+    const uint64_t before = scene.rayCount();
+    for (int k = 0; k < 4; ++k) {
+        Hit h;
+        ASSERT_TRUE(intersectFirst(scene, ray, h, &cache));
+        EXPECT_EQ(h.t, direct.t);
+        EXPECT_EQ(h.facet, direct.facet);
+        EXPECT_EQ(h.object, direct.object);
+    }
+    EXPECT_EQ(scene.rayCount() - before, 1u) << "only the first trace casts the camera ray";
+    // A miss is kept too.
+    FirstHitCache missed;
+    const Ray up{d.camera.from, Vec3f(0, 1, 0)};
+    Hit h;
+    EXPECT_FALSE(intersectFirst(scene, up, h, &missed));
+    EXPECT_FALSE(intersectFirst(scene, up, h, &missed));
+    EXPECT_EQ(scene.rayCount() - before, 2u);
 }

@@ -274,12 +274,13 @@ Image PhotonMapIntegrator::renderPass(const Scene& scene, const SceneDesc& desc,
             // Every trace of the sample (dispersion splits, integrator.h), averaged.
             Vec3f total(0, 0, 0), directSum(0, 0, 0), causticSum(0, 0, 0), indirectSum(0, 0, 0),
                 specularSum(0, 0, 0);
+            FirstHitCache firstHit;
             auto trace = [&](Rng& rng, SampledWavelengths& wl, uint32_t k) {
                 Ray ray = generateCameraRay(scene, x, y, rng);
                 if (wantFirstHit && k == 0) {
                     Hit h;
                     Vec3f albedo(0, 0, 0), normal(0, 0, 0);
-                    if (scene.intersect(ray, h)) {
+                    if (intersectFirst(scene, ray, h, &firstHit)) {
                         albedo = h.material->color();
                         normal = orientedNormal(h, -ray.d);
                     }
@@ -288,7 +289,8 @@ Image PhotonMapIntegrator::renderPass(const Scene& scene, const SceneDesc& desc,
                     if (aov[int(Aov::Normal)] >= 0)
                         sink.addAov(size_t(aov[int(Aov::Normal)]), normal);
                 }
-                SpecularChain chain = followSpecularChain(scene, ray, wl, rng, rs.maxDepth);
+                SpecularChain chain =
+                    followSpecularChain(scene, ray, wl, rng, rs.maxDepth, &firstHit);
                 SampledSpectrum L = chain.emitted;
                 SampledSpectrum direct;
                 Vec3f causticRgb(0, 0, 0), indirectRgb(0, 0, 0);
