@@ -341,7 +341,7 @@ bool GroupedPhotonMap::gatherWeighted(QueryContext& ctx, const Vec3f& p, const V
             const float invCu = 1.0f / cu;
             // The Lambertian side test, made only for a group not proven (sideSure).
             auto onLitSide = [&](const GatheredPhoton& x) {
-                return sideSure[x.source] || dot(x.photon->incident(), n) > 0;
+                return sideSure[x.source] || x.photon->arrivesFrom(n);
             };
             Vec3f summed(0, 0, 0);
             uint32_t used = 0;

@@ -78,7 +78,8 @@ inline float estimateRadius2Of(const std::vector<GatheredPhoton>& photons, uint3
 template <typename Bsdf>
 RadianceEstimate estimateFromPhotons(const std::vector<GatheredPhoton>& photons, uint32_t k,
                                      float maxDist2, float powerScale, const Vec3f& n,
-                                     KernelKind kernel, Bsdf&& bsdf, float radiusScale2 = 1) {
+                                     KernelKind kernel, Bsdf&& bsdf, float radiusScale2 = 1,
+                                     bool constantBsdf = false) {
     RadianceEstimate est;
     est.found = uint32_t(photons.size());
     if (photons.empty()) return est;
@@ -93,13 +94,14 @@ RadianceEstimate estimateFromPhotons(const std::vector<GatheredPhoton>& photons,
                            !(maxDist2 < std::numeric_limits<float>::infinity());
     Vec3f sum(0, 0, 0);
     for (const GatheredPhoton& g : photons) {
-        Vec3f wi = g.photon->incident();
-        if (dot(wi, n) <= 0) continue;
+        // The side test on the unnormalised direction; wi itself only for a bsdf that reads it.
+        const Vec3f v = decodeOctahedralUnnormalized(g.photon->direction);
+        if (dot(v, n) <= 0) continue;
         ++est.used;
         float w = kernelWeight(kernel, g.d2, est.radius2);
         if (exhausted && !(g.d2 < est.radius2)) w = 1.0f / (kPi * est.radius2);
         if (w == 0) continue;
-        sum += bsdf(wi) * g.photon->relativePower() * w;
+        sum += bsdf(constantBsdf ? n : normalize(v)) * g.photon->relativePower() * w;
     }
     est.radiance = sum * powerScale;
     return est;
@@ -117,11 +119,12 @@ RadianceEstimate estimateFromWeighted(const WeightedGather& g, float powerScale,
     Vec3f sum(0, 0, 0);
     if (g.summedPhotons > 0) sum = bsdf(n) * g.summed;
     for (size_t i = 0; i < g.photons.size(); ++i) {
-        Vec3f wi = g.photons[i].photon->incident();
-        if (dot(wi, n) <= 0) continue;
+        const Vec3f v = decodeOctahedralUnnormalized(g.photons[i].photon->direction);
+        if (dot(v, n) <= 0) continue;
         ++est.used;
         if (g.weight[i] == 0) continue;
-        sum += bsdf(wi) * g.photons[i].photon->relativePower() * g.weight[i];
+        sum += bsdf(g.lambertian ? n : normalize(v)) * g.photons[i].photon->relativePower() *
+               g.weight[i];
     }
     est.radiance = sum * powerScale;
     return est;
@@ -143,8 +146,9 @@ RadianceEstimate estimateRadiance(const PhotonLookup& lookup, QueryContext& ctx,
         return estimateFromWeighted(weighted, lookup.powerScale(), n, std::forward<Bsdf>(bsdf));
     std::vector<GatheredPhoton>& gathered = ctx.gathered;
     lookup.gather(ctx, p, n, s.nearest, maxD2, gathered);
-    RadianceEstimate e = estimateFromPhotons(gathered, s.nearest, maxD2, lookup.powerScale(), n,
-                                             s.kernel, std::forward<Bsdf>(bsdf), s.radiusScale2);
+    RadianceEstimate e =
+        estimateFromPhotons(gathered, s.nearest, maxD2, lookup.powerScale(), n, s.kernel,
+                            std::forward<Bsdf>(bsdf), s.radiusScale2, constantBsdf);
     if (e.used > 0 && e.radius2 > 0) {
         e.coverage = lookup.kernelCoverage(ctx, p, n, e.radius2, s.kernel);
         if (e.coverage > 0 && e.coverage < 1) e.radiance = e.radiance / e.coverage;

@@ -29,14 +29,20 @@ inline uint32_t encodeOctahedral(const Vec3f& v) {
     return q(px) | (q(py) << 16);
 }
 
-inline Vec3f decodeOctahedral(uint32_t e) {
+// The decode before its normalisation: the same direction, of length between 1/√3 and 1. A
+// side test (the sign of a dot product) needs no more, a square root and a division cheaper.
+inline Vec3f decodeOctahedralUnnormalized(uint32_t e) {
     float px = float(int32_t(e & 0xffffu) - 32768) / 32767.0f;
     float py = float(int32_t(e >> 16) - 32768) / 32767.0f;
     Vec3f v(px, py, 1.0f - std::abs(px) - std::abs(py));
     float t = std::max(-v.z, 0.0f);
     v.x += v.x >= 0 ? -t : t;
     v.y += v.y >= 0 ? -t : t;
-    return normalize(v);
+    return v;
+}
+
+inline Vec3f decodeOctahedral(uint32_t e) {
+    return normalize(decodeOctahedralUnnormalized(e));
 }
 
 // Path flags of a stored photon.
@@ -67,6 +73,10 @@ struct Photon {
     uint32_t index;
 
     Vec3f incident() const { return decodeOctahedral(direction); }
+    // Whether the photon arrived from n's side (dot(wi, n) > 0), without normalising wi.
+    bool arrivesFrom(const Vec3f& n) const {
+        return dot(decodeOctahedralUnnormalized(direction), n) > 0;
+    }
     Vec3f relativePower() const {
         return {halfToFloat(power[0]), halfToFloat(power[1]), halfToFloat(power[2])};
     }
