@@ -12,6 +12,8 @@
 
 #include <cmath>
 
+#include <sys/mman.h>
+
 using namespace gpm;
 
 TEST(Scene, HitFieldsAndGlobalFacets) {
@@ -214,11 +216,17 @@ TEST(Scene, RaysLeavingAConvexStoneAreNotCastAgain) {
 TEST(Scene, EachPhaseReportsItsPeakMemory) {
     RenderStats stats;
     {
+        // Mapped and unmapped directly: an allocator (or ASan's quarantine) may keep freed
+        // memory resident, and the idle phase below must start without the block.
+        const size_t size = size_t(64) << 20;
+        void* m = mmap(nullptr, size, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+        ASSERT_NE(m, MAP_FAILED);
+        char* block = static_cast<char*>(m);
         ScopedPhase phase(stats, "hold");
-        std::vector<char> block(size_t(64) << 20, 1);
-        for (size_t i = 0; i < block.size(); i += 4096) block[i] = char(i);
+        for (size_t i = 0; i < size; i += 4096) block[i] = char(i >> 12);
         phase.stop();
-        ASSERT_EQ(block[4096], char(4096 & 0xff));
+        EXPECT_EQ(block[4096], char(1));
+        munmap(m, size);
     }
     { ScopedPhase phase(stats, "idle"); }
     const double hold = stats.number("memory", "peak_rss_hold");
