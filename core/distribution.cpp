@@ -48,6 +48,13 @@ float Distribution1D::pdf(float x) const {
     return m_integral > 0 ? float(m_func[i] / m_integral) : 1.0f;
 }
 
+float Distribution1D::probability(size_t cell) const {
+    const size_t n = m_func.size();
+    if (cell >= n) return 0;
+    return m_integral > 0 ? float(double(m_func[cell]) / (m_integral * double(n)))
+                          : 1.0f / float(n);
+}
+
 Distribution2D::Distribution2D(const float* f, size_t width, size_t height)
     : m_width(width), m_height(height) {
     m_rows.reserve(height);

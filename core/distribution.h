@@ -20,6 +20,8 @@ public:
     // x in [0,1) (kept a thousandth of a cell off its edges), its density f(x)/∫f and its cell.
     float sample(float u, float& pdf, size_t& cell) const;
     float pdf(float x) const;
+    // The probability that sample() picks `cell` (its share of the sum; 1/n if all are zero).
+    float probability(size_t cell) const;
     // ∫₀¹ f = the mean of the cells.
     double integral() const { return m_integral; }
     size_t size() const { return m_func.size(); }

@@ -127,10 +127,10 @@ bool TargetedEmitter::sample(size_t lightIndex, Rng& rng, SampledWavelengths& wl
         Vec3f p = es.ray.o;
         Vec3f d;
         float pdfJ = 0;
-        if (!m_facets[j].cdf.empty() && !m_facets[j].cdf[lightIndex].empty()) {
+        if (m_facets[j].aims(lightIndex)) {
             // The rest of uPick past the target choice picks the facet.
             float uSub = std::min(uPick * float(k) - float(j), 0x1.fffffep-1f);
-            if (!facetSample(j, lightIndex, p, uSub, uT, d, pdfJ)) return false;
+            if (!facetSample(j, lightIndex, p, uSub, rng.uniform(), uT, d, pdfJ)) return false;
         } else {
             d = coneSample(p, m_spheres[j], uT);
             Vec3f axis;
@@ -208,7 +208,7 @@ float TargetedEmitter::mixturePdf(size_t light, const Vec3f& p, const Vec3f& d, 
 
 float TargetedEmitter::targetPdf(size_t i, size_t light, const Vec3f& p, const Vec3f& d) const {
     const FacetTarget& ft = m_facets[i];
-    if (ft.cdf.empty() || ft.cdf[light].empty()) {
+    if (!ft.aims(light)) {
         // The sphere's cone, with the whole sphere of directions from inside it.
         Vec3f axis;
         float cm = cosMax(p, m_spheres[i], axis);
@@ -218,8 +218,7 @@ float TargetedEmitter::targetPdf(size_t i, size_t light, const Vec3f& p, const V
     uint32_t in, out;
     if (!ft.solid->slab(p, d, tIn, in, tOut, out) || !(tIn > 0)) return 0.0f;
     float cosF = -dot(d, ft.solid->normals[in]);
-    if (!(cosF > 0)) return 0.0f;
-    return ft.pmf[light][in] / ft.planeArea[in] * (tIn * tIn) / cosF;
+    return cosF > 0 ? ft.density(light, in, tIn * tIn, cosF) : 0.0f;
 }
 
 void TargetedEmitter::buildFacetTargets(const Scene& scene) {
@@ -235,12 +234,8 @@ void TargetedEmitter::buildFacetTargets(const Scene& scene) {
         const size_t np = solid->planes();
         ft.solid = solid;
         ft.planeArea.assign(np, 0.0f);
-        ft.planeBegin.assign(np + 1, 0);
-        for (uint32_t pl : solid->planeOfTriangle) ++ft.planeBegin[pl + 1];
-        for (size_t i = 0; i < np; ++i) ft.planeBegin[i + 1] += ft.planeBegin[i];
-        std::vector<uint32_t> fill(ft.planeBegin.begin(), ft.planeBegin.end() - 1);
-        ft.triangle.resize(mesh.triangles.size());
-        ft.triangleCdf.resize(mesh.triangles.size());
+        ft.triangles.assign(np, {});
+        std::vector<std::vector<float>> areas(np);
         std::vector<Vec3f> centroid(np, Vec3f(0, 0, 0));
         for (size_t t = 0; t < mesh.triangles.size(); ++t) {
             const auto& tri = mesh.triangles[t];
@@ -248,21 +243,17 @@ void TargetedEmitter::buildFacetTargets(const Scene& scene) {
                                       mesh.positions[tri[2]]};
             uint32_t pl = solid->planeOfTriangle[t];
             float a = 0.5f * length(cross(v[1] - v[0], v[2] - v[0]));
-            ft.triangle[fill[pl]] = v;
-            ft.triangleCdf[fill[pl]++] = a;
+            ft.triangles[pl].push_back(v);
+            areas[pl].push_back(a);
             ft.planeArea[pl] += a;
             centroid[pl] += (v[0] + v[1] + v[2]) * (a / 3.0f);
         }
+        ft.triangleChoice.reserve(np);
         for (size_t i = 0; i < np; ++i) {
-            float acc = 0;
-            for (uint32_t t = ft.planeBegin[i]; t < ft.planeBegin[i + 1]; ++t)
-                ft.triangleCdf[t] = (acc += ft.triangleCdf[t]) / std::max(ft.planeArea[i], 1e-30f);
-            if (ft.planeBegin[i + 1] > ft.planeBegin[i])
-                ft.triangleCdf[ft.planeBegin[i + 1] - 1] = 1;
+            ft.triangleChoice.emplace_back(areas[i].data(), areas[i].size());
             if (ft.planeArea[i] > 0) centroid[i] = centroid[i] / ft.planeArea[i];
         }
-        ft.pmf.assign(lights.size(), {});
-        ft.cdf.assign(lights.size(), {});
+        ft.planeChoice.assign(lights.size(), Distribution1D{});
         for (size_t l = 0; l < lights.size(); ++l) {
             const Light& L = lights[l];
             std::vector<Vec3f> corners;
@@ -303,44 +294,25 @@ void TargetedEmitter::buildFacetTargets(const Scene& scene) {
             }
             if (!(total > 0)) continue;
             // Every facing facet keeps a floor share: a tiny weight would make a huge power.
-            float floor = float(1e-3 * total / double(np));
-            total = 0;
+            const float floor = float(1e-3 * total / double(np));
             for (float& x : w)
-                if (x > 0) x = std::max(x, floor), total += double(x);
-            std::vector<float>& pmf = ft.pmf[l];
-            std::vector<float>& cdf = ft.cdf[l];
-            pmf.resize(np), cdf.resize(np);
-            double acc = 0;
-            for (size_t i = 0; i < np; ++i) {
-                pmf[i] = float(double(w[i]) / total);
-                acc += double(w[i]) / total;
-                cdf[i] = float(acc);
-            }
-            cdf.back() = 1.0f;
+                if (x > 0) x = std::max(x, floor);
+            ft.planeChoice[l] = Distribution1D(w.data(), np);
         }
     }
 }
 
-bool TargetedEmitter::facetSample(size_t j, size_t light, const Vec3f& p, float u, const Vec2f& uT,
-                                  Vec3f& d, float& pdf) const {
+bool TargetedEmitter::facetSample(size_t j, size_t light, const Vec3f& p, float uPlane,
+                                  float uTriangle, const Vec2f& uT, Vec3f& d, float& pdf) const {
     const FacetTarget& ft = m_facets[j];
-    const std::vector<float>& cdf = ft.cdf[light];
-    const std::vector<float>& pmf = ft.pmf[light];
-    size_t f = size_t(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin());
-    f = std::min(f, cdf.size() - 1);
-    while (f > 0 && pmf[f] == 0) --f;
-    if (!(pmf[f] > 0)) return false;
+    float unused;
+    size_t f = 0, t = 0;
+    ft.planeChoice[light].sample(uPlane, unused, f);
     // A facet facing away from this light point: the line through it entered elsewhere, and
     // only the entry facet's density is counted, so the sample is dropped (it carries nothing).
-    const float h = ft.solid->distance(f, p);
-    if (!(h > 0)) return false;
-    float lo = f > 0 ? cdf[f - 1] : 0.0f;
-    float u2 = std::clamp((u - lo) / pmf[f], 0.0f, 0x1.fffffep-1f);
-    const float* tc = ft.triangleCdf.data();
-    uint32_t t =
-        uint32_t(std::upper_bound(tc + ft.planeBegin[f], tc + ft.planeBegin[f + 1], u2) - tc);
-    t = std::min(t, ft.planeBegin[f + 1] - 1);
-    const std::array<Vec3f, 3>& v = ft.triangle[t];
+    if (!(ft.solid->distance(f, p) > 0)) return false;
+    ft.triangleChoice[f].sample(uTriangle, unused, t);
+    const std::array<Vec3f, 3>& v = ft.triangles[f][t];
     Vec2f b = sampleUniformTriangle(uT);
     Vec3f x = v[0] * (1 - b.x - b.y) + v[1] * b.x + v[2] * b.y;
     Vec3f to = x - p;
@@ -349,7 +321,7 @@ bool TargetedEmitter::facetSample(size_t j, size_t light, const Vec3f& p, float 
     d = to / std::sqrt(r2);
     float cosF = -dot(d, ft.solid->normals[f]);
     if (!(cosF > 0)) return false;
-    pdf = pmf[f] / ft.planeArea[f] * r2 / cosF;
+    pdf = ft.density(light, uint32_t(f), r2, cosF);
     return std::isfinite(pdf) && pdf > 0;
 }
 

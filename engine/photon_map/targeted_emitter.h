@@ -3,6 +3,7 @@
 // emission into them with its restricted pdf. Used by the photon tracer's caustic pass.
 #pragma once
 
+#include "core/distribution.h"
 #include "core/math.h"
 #include "core/ray.h"
 #include "core/rng.h"
@@ -65,16 +66,22 @@ private:
     struct FacetTarget {
         const ConvexSolid* solid = nullptr;
         std::vector<float> planeArea;
-        std::vector<uint32_t> planeBegin;           // triangles of plane i: [begin[i], begin[i+1])
-        std::vector<std::array<Vec3f, 3>> triangle; // grouped by plane
-        std::vector<float> triangleCdf;             // within its plane, ending at 1
-        // Per light: the facet choice (pmf and cdf over planes); empty: the light faces no facet
-        // (or is no point or area light), the bounding sphere's cone stands in.
-        std::vector<std::vector<float>> pmf, cdf;
+        std::vector<std::vector<std::array<Vec3f, 3>>> triangles; // by plane
+        std::vector<Distribution1D> triangleChoice;               // by plane: by area
+        // Per light: the facet choice over planes; empty (size 0): the light faces no facet (or
+        // is no point or area light), the bounding sphere's cone stands in.
+        std::vector<Distribution1D> planeChoice;
+        bool aims(size_t light) const {
+            return planeChoice.size() > light && planeChoice[light].size() > 0;
+        }
+        // Solid-angle density of a direction through plane `plane` at distance² r2, |cos| cosF.
+        float density(size_t light, uint32_t plane, float r2, float cosF) const {
+            return planeChoice[light].probability(plane) / planeArea[plane] * r2 / cosF;
+        }
     };
     void buildFacetTargets(const Scene& scene);
-    bool facetSample(size_t j, size_t light, const Vec3f& p, float u, const Vec2f& uT, Vec3f& d,
-                     float& pdf) const;
+    bool facetSample(size_t j, size_t light, const Vec3f& p, float uPlane, float uTriangle,
+                     const Vec2f& uT, Vec3f& d, float& pdf) const;
     // Target i's solid-angle pdf of direction d from light point p (0: d misses it).
     float targetPdf(size_t i, size_t light, const Vec3f& p, const Vec3f& d) const;
     static Vec3f project(const Vec3f& c, const Vec3f& d, const Vec3f& plane);

@@ -24,22 +24,28 @@ void embreeError(void*, RTCError code, const char* str) {
     spdlog::error("embree error {}: {}", int(code), str ? str : "");
 }
 
+// Strictly inside the box.
+inline bool inside(const Bounds3f& b, const Vec3f& p) {
+    return p.x > b.lo.x && p.y > b.lo.y && p.z > b.lo.z && p.x < b.hi.x && p.y < b.hi.y &&
+           p.z < b.hi.z;
+}
+
 // A closed mesh as the miss check of intersect() sees it. A miss from inside the solid is a ray
 // that slipped through a vertex; a miss from outside is ordinary. For a convex solid (every
 // gem cut here) the planes of its facets decide which, exactly and cheaply; otherwise the box
 // stands in for the solid, and rays leaving its surface pay for a retry they did not need.
 struct ClosedSolid {
     Bounds3f bounds;
-    ConvexSolid solid; // convex: its facet planes
+    ConvexSolid solid;         // convex: its facet planes (also Scene::convexSolid's)
+    bool planesDecide = false; // convex, and the plane test resolves outsideAbove
     // Origins farther out than this from any plane are outside. Spawned rays sit at least
     // 1e-5 of their triangle's coordinate scale off the surface (offsetRayOrigin): half of the
     // smallest such clearance separates rays leaving the solid from rays inside it.
     float outsideAbove = 0;
 
     bool contains(const Vec3f& o) const {
-        if (!(o.x > bounds.lo.x && o.y > bounds.lo.y && o.z > bounds.lo.z && o.x < bounds.hi.x &&
-              o.y < bounds.hi.y && o.z < bounds.hi.z))
-            return false;
+        if (!inside(bounds, o)) return false;
+        if (!planesDecide) return true;
         for (size_t i = 0; i < solid.planes(); ++i)
             if (solid.distance(i, o) > outsideAbove) return false;
         return true;
@@ -77,7 +83,7 @@ ClosedSolid closedSolidOf(const GeomInfo& g, size_t nv, size_t nt) {
     s.outsideAbove = 0.5e-5f * minScale;
     // The plane test must resolve that clearance: a float dot() is good to a few ulps of the
     // coordinates (2.5e-7 of the scale is four).
-    if (!(s.outsideAbove > 4 * 2.5e-7f * scale)) s.solid = ConvexSolid{};
+    s.planesDecide = s.solid.convex && s.outsideAbove > 4 * 2.5e-7f * scale;
     return s;
 }
 
@@ -92,8 +98,8 @@ struct Scene::Impl {
     RTCDevice device = nullptr;
     RTCScene scene = nullptr;
     std::vector<GeomInfo> geoms; // indexed by geomID
-    // The closed meshes only: the miss check of intersect() walks just these.
-    std::vector<ClosedSolid> closedSolids;
+    // The closed meshes only (into geoms): the miss check of intersect() walks just these.
+    std::vector<const ClosedSolid*> closedSolids;
     std::vector<RayCounter> counters;
     ~Impl() {
         if (scene) rtcReleaseScene(scene);
@@ -282,7 +288,7 @@ Scene::Scene(const SceneDesc& desc, const SpectralContext& spectral)
     }
     m_facetCount = facetOffset;
     for (const GeomInfo& g : im.geoms)
-        if (g.closed) im.closedSolids.push_back(g.solid);
+        if (g.closed) im.closedSolids.push_back(&g.solid); // geoms is complete: stable
     // Disabled environment light with no power stays in the list but never gets sampled.
     m_lightSampler = LightSampler(m_lights);
     rtcCommitScene(im.scene);
@@ -322,10 +328,6 @@ inline bool castRay(RTCScene scene, const Ray& ray, const Vec3f& d, RTCRayHit& r
     rtcIntersect1(scene, &ctx, &rh);
     return rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
 }
-inline bool inside(const Bounds3f& b, const Vec3f& p) {
-    return p.x > b.lo.x && p.y > b.lo.y && p.z > b.lo.z && p.x < b.hi.x && p.y < b.hi.y &&
-           p.z < b.hi.z;
-}
 } // namespace
 
 bool Scene::intersect(const Ray& ray, Hit& hit) const {
@@ -339,8 +341,8 @@ bool Scene::intersect(const Ray& ray, Hit& hit) const {
     // closed, outward-facing mesh). Only then retry with the direction tilted by ~1e-6 rad.
     bool suspicious = false;
     if (!found) {
-        for (const ClosedSolid& solid : im.closedSolids)
-            if (solid.contains(ray.o)) {
+        for (const ClosedSolid* solid : im.closedSolids)
+            if (solid->contains(ray.o)) {
                 suspicious = true;
                 break;
             }

@@ -99,10 +99,7 @@ TEST(DeferredSpectral, FloorBesideADiamondHasNoColourNoise) {
     SceneDesc s = test::baseScene(32, 24, 4);
     s.render.spectral = SpectralMode::Auto;
     s.render.maxDepth = 1;
-    int floor = test::addMaterial(s, test::matte("floor", 0.8f));
-    int stone = test::addMaterial(s, test::diamond());
-    test::addFloor(s, 4, floor);
-    test::addSphere(s, Vec3f(0, 0.3f, 0), 0.3f, 3, stone);
+    test::addDiamondBallOnFloor(s);
     s.lights.push_back(
         test::areaLight(Vec3f(0.5f, 2, 0.5f), Vec3f(0.5f, 0.5f, 0), Vec3f(0, -1, 0), 20));
     s.camera.from = Vec3f(0, 1.5f, 2.5f);

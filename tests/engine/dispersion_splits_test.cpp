@@ -26,10 +26,7 @@ SceneDesc stoneScene(IntegratorKind kind, uint32_t splits, uint64_t seed) {
     s.render.maxDepth = 8;
     s.render.photons.caustic = 3000;
     s.render.photons.global = 3000;
-    int floor = test::addMaterial(s, test::matte("floor", 0.8f));
-    int stone = test::addMaterial(s, test::diamond());
-    test::addFloor(s, 4, floor);
-    test::addSphere(s, Vec3f(0, 0.3f, 0), 0.3f, 3, stone);
+    test::addDiamondBallOnFloor(s);
     s.lights.push_back(
         test::areaLight(Vec3f(0.5f, 2, 0.5f), Vec3f(0.3f, 0.3f, 0), Vec3f(0, -1, 0), 20));
     s.camera.from = Vec3f(0, 1.2f, 1.4f);

@@ -1,8 +1,8 @@
 // Scenes built in code for the engine tests (no parser needed): materials, objects and lights.
 #pragma once
 
-#include "sceneformat/primitives.h"
 #include "scenedesc/scene_desc.h"
+#include "sceneformat/primitives.h"
 
 #include <memory>
 #include <string>
@@ -79,6 +79,15 @@ inline ObjectDesc& addBox(SceneDesc& s, Vec3f lo, Vec3f hi, int material) {
 
 inline ObjectDesc& addSphere(SceneDesc& s, Vec3f c, float r, uint32_t sub, int material) {
     return addMesh(s, makeSphere(c, r, sub), material, ObjectType::Sphere);
+}
+
+// A diamond ball (radius 0.3) resting on a grey 0.8 floor (half-size 4): the stone of the
+// spectral tests, lit and framed by each test.
+inline void addDiamondBallOnFloor(SceneDesc& s) {
+    int floor = addMaterial(s, matte("floor", 0.8f));
+    int stone = addMaterial(s, diamond());
+    addFloor(s, 4, floor);
+    addSphere(s, Vec3f(0, 0.3f, 0), 0.3f, 3, stone);
 }
 
 inline LightDesc pointLight(Vec3f pos, float power, Vec3f color = {1, 1, 1}) {
