@@ -68,6 +68,10 @@ TEST(Distribution, OneDimensionalSamplesFollowTheFunction) {
     }
     for (size_t i = 0; i < f.size(); ++i) expect[i] = n * (f[i] > 0 ? f[i] / 6.5 : 0);
     EXPECT_GT(test::chiSquareTest(obs, expect), 0.01);
+    // The discrete probability of each cell (the caustic emitter's facet choice): its share.
+    for (size_t i = 0; i < f.size(); ++i)
+        EXPECT_NEAR(d.probability(i), f[i] > 0 ? f[i] / 6.5 : 0.0, 1e-6) << i;
+    EXPECT_EQ(d.probability(f.size()), 0.0f);
     // An all-zero function has nothing to sample in 2D.
     std::vector<float> zero(12, 0.0f);
     Distribution2D z(zero.data(), 4, 3);
