@@ -74,7 +74,8 @@ TEST(ParallelGroupBuild, SameGroupsBoundariesAndGridForAnyThreadCount) {
     };
     GroupedPhotonMap serial;
     buildWith(1, serial);
-    ASSERT_GT(serial.groups().size(), 500u);
+    // A map worth comparing: about one group per 40 photons here, so at least one per 100.
+    ASSERT_GT(serial.groups().size(), size_t(desc.render.photons.caustic / 100));
     EXPECT_GT(serial.gridEntries(), serial.groups().size());
     EXPECT_FALSE(serial.absorbedNoise().empty());
     for (int threads : {2, 4}) {
