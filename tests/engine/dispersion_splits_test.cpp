@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -62,10 +63,10 @@ SeedRuns runSeeds(IntegratorKind kind, uint32_t splits, int seeds) {
     return r;
 }
 
-// The mean over pixels of the across-seed variance of each pixel's chroma (rgb − its mean).
-double chromaNoise(const SeedRuns& r) {
+// Each pixel's across-seed variance of its chroma (rgb − its mean).
+std::vector<double> chromaVariance(const SeedRuns& r) {
     const size_t n = r.images.size(), px = r.images[0].pixels.size();
-    double total = 0;
+    std::vector<double> v(px);
     for (size_t i = 0; i < px; ++i) {
         std::vector<Vec3d> c(n);
         Vec3d mean(0, 0, 0);
@@ -77,9 +78,41 @@ double chromaNoise(const SeedRuns& r) {
         }
         double ss = 0;
         for (const Vec3d& x : c) ss += lengthSquared(x - mean);
-        total += ss / double(n - 1);
+        v[i] = ss / double(n - 1);
     }
-    return total / double(px);
+    return v;
+}
+
+// The pixels that see only the stone: 16 jittered camera rays each all meet it first. (Floor
+// pixels owe their colour to pm's caustic photons, which camera splits leave as they are.)
+std::vector<char> stonePixels(const SceneDesc& d) {
+    Scene scene(d, SpectralContext{});
+    std::vector<char> stone(size_t(d.render.width) * d.render.height, 1);
+    for (uint32_t y = 0; y < d.render.height; ++y)
+        for (uint32_t x = 0; x < d.render.width; ++x) {
+            Rng rng(7, y * d.render.width + x);
+            for (int k = 0; k < 16; ++k) {
+                Hit h;
+                const bool met = scene.intersect(generateCameraRay(scene, int(x), int(y), rng), h);
+                if (!met || h.material->name() != "diamond") stone[y * d.render.width + x] = 0;
+            }
+        }
+    return stone;
+}
+
+// The colour noise of `v` over the stone's pixels where one trace per sample shows any: the
+// median, not the mean, which one bright path decides. A path whose geometry does not depend on
+// the wavelength (a reflection off the stone) sees the same four wavelengths in all four traces
+// (they are the hero and companions of the first), so its colour noise stays; such a firefly in
+// one seed moved the mean ratio from 0.11 to 0.70 between two compilers' random streams.
+double medianChromaNoise(const std::vector<double>& v, const std::vector<double>& one,
+                         const std::vector<char>& stone) {
+    std::vector<double> kept;
+    for (size_t i = 0; i < v.size(); ++i)
+        if (stone[i] && one[i] > 0) kept.push_back(v[i]);
+    if (kept.empty()) return 0;
+    std::nth_element(kept.begin(), kept.begin() + kept.size() / 2, kept.end());
+    return kept[kept.size() / 2];
 }
 
 } // namespace
@@ -88,9 +121,13 @@ TEST(DispersionSplits, TheMeanStaysAndTheStonesColourNoiseFalls) {
     for (IntegratorKind kind : {IntegratorKind::Pt, IntegratorKind::Pm}) {
         const int seeds = 8;
         const SeedRuns one = runSeeds(kind, 1, seeds), four = runSeeds(kind, 4, seeds);
-        const double n1 = chromaNoise(one), n4 = chromaNoise(four);
-        std::printf("%s: chroma variance per pixel, 1 trace %.4g, 4 traces %.4g (ratio %.3f)\n",
+        const std::vector<double> v1 = chromaVariance(one), v4 = chromaVariance(four);
+        const std::vector<char> stone = stonePixels(stoneScene(kind, 1, 100));
+        const double n1 = medianChromaNoise(v1, v1, stone), n4 = medianChromaNoise(v4, v1, stone);
+        std::printf("%s: median chroma variance of the stone's pixels, 1 trace %.4g, 4 traces "
+                    "%.4g (ratio %.3f)\n",
                     toString(kind), n1, n4, n4 / n1);
+        ASSERT_GT(n1, 0) << toString(kind);
         EXPECT_LT(n4, 0.4 * n1) << toString(kind);
         // Unbiased: the image's flux per channel agrees within 4 standard errors.
         for (int c = 0; c < 3; ++c) {
