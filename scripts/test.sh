@@ -52,8 +52,12 @@ ASAN_SKIP="^($ASAN_E2E|$ASAN_HEAVY)"
 if [ "$ASAN" = 1 ]; then
   start=$(date +%s)
   # No benchmarks and no `gpm` binary: the tests that drive it are skipped here (ASAN_E2E).
+  # Built with clang where it is installed (the fuzz stage needs it anyway): it compiles this
+  # instrumented build about 1.4 times as fast as gcc, and a second compiler's view of the code.
+  COMPILER=()
+  command -v clang++ >/dev/null && COMPILER=(-DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang)
   cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Asan -DGPM_BUILD_BENCHMARKS=OFF \
-    -DGPM_BUILD_CLI=OFF -DCMAKE_UNITY_BUILD=ON
+    -DGPM_BUILD_CLI=OFF -DCMAKE_UNITY_BUILD=ON "${COMPILER[@]}"
   cmake --build build-asan -j2
   # Leak checking stays on; only OpenMesh's own leaks are suppressed (fuzz/lsan.supp says which).
   LSAN_OPTIONS=suppressions="$PWD/fuzz/lsan.supp" \
