@@ -18,9 +18,10 @@ foreach(area sceneformat engine photon grouping experiments jobs server robustne
       # Tests that run the binary fail clearly (they are skipped where it is not built).
       target_compile_definitions(${area}_tests PRIVATE GPM_BINARY="gpm-not-built")
     endif()
-    # Under the sanitizers the tests' own code is compiled unoptimised: it halves their compile
-    # time, the bulk of that build, while the code they exercise keeps -O1.
-    target_compile_options(${area}_tests PRIVATE $<$<CONFIG:Asan>:-O0>)
+    # The tests' own code is compiled less optimised than the code they exercise (the libraries):
+    # unoptimised under the sanitizers, which halves their compile time, the bulk of that build;
+    # -O1 in Release, a third less compile time than -O2 for the same suite time.
+    target_compile_options(${area}_tests PRIVATE $<$<CONFIG:Asan>:-O0> $<$<CONFIG:Release>:-O1>)
     gtest_discover_tests(${area}_tests DISCOVERY_TIMEOUT 60
       PROPERTIES LABELS ${area} ENVIRONMENT "GPM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
   endif()
