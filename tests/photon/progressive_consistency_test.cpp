@@ -25,14 +25,35 @@ const Image& reference() {
     return ref;
 }
 
-RenderResult progressive(const std::string& integrator, uint32_t passes, uint32_t causticPhotons,
-                         uint32_t nearest, const std::string& alpha = "0.6666667", int seed = 3) {
-    SceneDesc d = parseOrDie(glassSphereScene(
+// A render and the mean of its first `early` passes, read as the render goes (onPass): the same
+// image as a render of `early` passes, since a pass's seed and radius depend on its index only,
+// for a fraction of the cost of rendering them again.
+struct WithEarly {
+    RenderResult result, early;
+};
+WithEarly renderWithEarly(const SceneDesc& d, uint32_t early) {
+    WithEarly w;
+    RenderControl control;
+    control.onPassInterval = 0;
+    control.onPass = [&](const RenderResult& r) {
+        if (r.stats.number("passes", "passes") == double(early)) w.early = r;
+    };
+    w.result = render(d, control);
+    return w;
+}
+
+SceneDesc progressiveScene(const std::string& integrator, uint32_t passes, uint32_t causticPhotons,
+                           uint32_t nearest, const std::string& alpha = "0.6666667", int seed = 3) {
+    return parseOrDie(glassSphereScene(
         "integrator: " + integrator + ", width: 64, height: 64, spp: 4, max_depth: 10, seed: " +
         std::to_string(seed) + ", passes: " + std::to_string(passes) +
         ", aovs: [caustic], photons: {caustic: " + std::to_string(causticPhotons) +
         ", global: 20000, nearest: " + std::to_string(nearest) + ", alpha: " + alpha + "}"));
-    return render(d);
+}
+
+RenderResult progressive(const std::string& integrator, uint32_t passes, uint32_t causticPhotons,
+                         uint32_t nearest, const std::string& alpha = "0.6666667", int seed = 3) {
+    return render(progressiveScene(integrator, passes, causticPhotons, nearest, alpha, seed));
 }
 
 // One pass's RMSE near the caustic as the root mean square over four seeds: a single pass's
@@ -76,8 +97,9 @@ TEST(ProgressiveConsistency, PmErrorAndBiasFallWithPassesAndTheMeanReachesTheRef
     const Near& n = nearTheCaustic();
     const double refRegion = meanRadiance(reference().pixels, n.mask);
     const double refRing = meanRadiance(reference().pixels, n.ring);
-    const RenderResult sixteen = progressive("pm", 16, 4000, 400);
-    const RenderResult many = progressive("pm", 64, 4000, 400);
+    const WithEarly run = renderWithEarly(progressiveScene("pm", 64, 4000, 400), 16);
+    const RenderResult &sixteen = run.early, &many = run.result;
+    ASSERT_FALSE(sixteen.image.pixels.empty());
     // The same 64 passes with the starting radius kept: the mean of 1-pass renders.
     const RenderResult kept = progressive("pm", 64, 4000, 400, "1");
     const double e1 =
@@ -110,16 +132,20 @@ TEST(ProgressiveConsistency, PmErrorAndBiasFallWithPassesAndTheMeanReachesTheRef
 TEST(ProgressiveConsistency, GpmCarriedBeamsConvergeWhereRedrawnOnesKeepTheirBias) {
     const Near& n = nearTheCaustic();
     const double refRegion = meanRadiance(reference().pixels, n.mask);
-    auto run = [](uint32_t passes, bool carry, int seed = 3) {
-        SceneDesc d = parseOrDie(glassSphereScene(
+    auto scene = [](uint32_t passes, bool carry, int seed = 3) {
+        return parseOrDie(glassSphereScene(
             "integrator: gpm, width: 64, height: 64, spp: 4, max_depth: 10, seed: " +
             std::to_string(seed) + ", passes: " + std::to_string(passes) +
             ", aovs: [caustic], photons: {caustic: 4000, global: 20000, nearest: 400}, "
             "grouping: {carry_beams: " +
             (carry ? "true" : "false") + "}"));
-        return render(d);
     };
-    const RenderResult sixteen = run(16, true), many = run(64, true);
+    auto run = [&](uint32_t passes, bool carry, int seed = 3) {
+        return render(scene(passes, carry, seed));
+    };
+    const WithEarly carried = renderWithEarly(scene(64, true), 16);
+    const RenderResult &sixteen = carried.early, &many = carried.result;
+    ASSERT_FALSE(sixteen.image.pixels.empty());
     const RenderResult redrawn = run(64, false);
     const double e1 =
         onePassRmse([&](int seed) { return run(1, true, seed); }, n.near, reference());
@@ -148,17 +174,19 @@ TEST(ProgressiveConsistency, GpmCarriedBeamsConvergeWhereRedrawnOnesKeepTheirBia
 // render: the same scene with 16x the passes stands in for the truth.
 TEST(ProgressiveConsistency, EstimatedErrorTracksTheTrueError) {
     for (const char* integrator : {"pt", "pm"}) {
-        auto run = [&](uint32_t passes) {
-            SceneDesc d = parseOrDie(glassSphereScene(
-                std::string("integrator: ") + integrator +
-                ", width: 32, height: 32, spp: 2, seed: 9, passes: " + std::to_string(passes) +
-                ", photons: {caustic: 4000, global: 8000, nearest: 50}"));
-            return render(d);
-        };
-        const RenderResult r16 = run(16), r256 = run(256);
+        const SceneDesc d =
+            parseOrDie(glassSphereScene(std::string("integrator: ") + integrator +
+                                        ", width: 32, height: 32, spp: 2, seed: 9, passes: 256, "
+                                        "photons: {caustic: 4000, global: 8000, nearest: 50}"));
+        const WithEarly run = renderWithEarly(d, 16);
+        const RenderResult &r16 = run.early, &r256 = run.result;
+        ASSERT_FALSE(r16.image.pixels.empty());
         const std::vector<char> all(r16.image.pixels.size(), 1);
         const double truth = rmse(r16.image.pixels, r256.image.pixels, all);
-        const double estimate = r16.stats.number("passes", "est_rmse");
+        // The estimate after pass 16: its row of the convergence table.
+        const RenderStats::Table* table = r16.stats.table("convergence");
+        ASSERT_TRUE(table && table->rows.size() == 16);
+        const double estimate = table->rows.back()[3];
         std::printf("%s: estimated RMSE after 16 passes %.5f, against 256 passes %.5f\n",
                     integrator, estimate, truth);
         EXPECT_GT(estimate, truth / 1.5) << integrator;
