@@ -13,14 +13,19 @@ endif()
 # (line tables) is all a sanitizer report needs and compiles ~25 % faster than -g.
 set(CMAKE_CXX_FLAGS_ASAN "-O1 -g1 -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined")
 set(CMAKE_C_FLAGS_ASAN "${CMAKE_CXX_FLAGS_ASAN}")
-set(CMAKE_EXE_LINKER_FLAGS_ASAN "-fsanitize=address,undefined")
-set(CMAKE_SHARED_LINKER_FLAGS_ASAN "-fsanitize=address,undefined")
+# --as-needed again after the sanitizer runtime (gcc's driver turns it off for libasan, and
+# clang's does not turn it on): without it a test binary records every library it was linked
+# with as needed, OpenImageIO's ~260 included, and an instrumented process spends 0.7 s loading
+# them before its first test (13 libraries and 0.03 s with it).
+set(CMAKE_EXE_LINKER_FLAGS_ASAN "-fsanitize=address,undefined -Wl,--as-needed")
+set(CMAKE_SHARED_LINKER_FLAGS_ASAN "-fsanitize=address,undefined -Wl,--as-needed")
 set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 
 # gold links the test binaries three to four times as fast as the default bfd linker (an ASan
-# test binary: 1.0 s against 3.6 s), and binutils ships it wherever gcc is installed.
+# test binary: 1.0 s against 3.6 s), and binutils ships it wherever gcc is installed. Not with
+# clang: gold warns on every symbol of clang's ASan runtime it cannot export.
 find_program(GPM_GOLD_LINKER ld.gold)
-if(GPM_GOLD_LINKER)
+if(GPM_GOLD_LINKER AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   add_link_options(-fuse-ld=gold)
 endif()
 
