@@ -196,7 +196,7 @@ void ApiServer::Impl::registerRoutes() {
     add("GET", "/", "/", [](const httplib::Request&, httplib::Response& res) {
         res.set_content(dashboardHtml(), "text/html; charset=utf-8");
     });
-    add("GET", "/healthz", "/healthz", [this](const httplib::Request&, httplib::Response& res) {
+    add("GET", "/healthz", "/healthz", [](const httplib::Request&, httplib::Response& res) {
         sendJson(res, 200, {{"status", "ok"}, {"version", gpmVersion()}});
     });
     add("GET", "/metrics", "/metrics",

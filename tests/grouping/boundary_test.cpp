@@ -63,6 +63,7 @@ void checkBoundary(const GroupBoundary& b, const Pts& pts, uint64_t seed, float 
         inside += ref;
     }
     EXPECT_GT(checked, 15000);
+    EXPECT_LT(inside, checked) << "no random point fell outside";
 }
 
 // Andrew's monotone chain: the convex hull area (reference for convex groups).
