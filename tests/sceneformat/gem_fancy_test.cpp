@@ -2,6 +2,7 @@
 // (its own planes): outlines, a sweep of ratios and proportions, facet counts by kind, symmetry,
 // Monte Carlo volume and the range messages.
 #include "gem_checks_test.h"
+#include "tests/test_util.h"
 
 #include "sceneformat/gems/cuts.h"
 
@@ -73,13 +74,17 @@ TEST(GemFancy, DefaultsHaveTheirFacetsAndFigures) {
 }
 
 TEST(GemFancy, SweepKeepsTheDesign) {
-    int stones = 0;
+    // Under the sanitizers every fourth stone of the sweep (still every cut and every value of
+    // each proportion): the whole sweep took 27 s there, for the same code paths.
+    const int stride = test::sanitized() ? 4 : 1;
+    int stones = 0, visited = 0;
     for (GemCut c : kFancyCuts) {
         auto [rlo, rhi] = ratioRange(c);
         for (float ratio : {rlo, (rlo + rhi) / 2, rhi})
             for (float pav = 38; pav <= 44; pav += 2)
                 for (float crown = 30; crown <= 38; crown += 4)
                     for (float table : {0.50f, 0.55f, 0.60f, 0.65f, 0.70f}) {
+                        if (visited++ % stride != 0) continue;
                         GemDesc g = fancyGem(c, ratio, table, crown, pav);
                         MeshData m = generateGem(g);
                         expectSound(g, m, describe(g));
@@ -94,7 +99,7 @@ TEST(GemFancy, SweepKeepsTheDesign) {
                         ++stones;
                     }
     }
-    EXPECT_EQ(stones, 5 * 3 * 4 * 3 * 5);
+    EXPECT_EQ(stones, (5 * 3 * 4 * 3 * 5 + stride - 1) / stride);
 }
 
 TEST(GemFancy, MirrorSymmetric) {
