@@ -5,10 +5,14 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace gpm {
 
@@ -65,6 +69,43 @@ struct GridEdgeRuns {
         const double t = !(e.ee > 0) || num <= 0 ? 0.0 : num >= e.ee ? 1.0 : num / e.ee;
         const double dx = wx - t * e.ex, dy = wy - t * e.ey;
         return dx * dx + dy * dy;
+    }
+    // nearest2[k] = min(nearest2[k], edge2(i, {qx[k], qy[k]})) for k < n: edge2's doubles without
+    // its branches, the same bits (IEEE operations; there is no FMA to contract them into).
+    void foldEdge(size_t i, const double* qx, const double* qy, double* nearest2, size_t n) const {
+        const Edge e = edges[i];
+        const bool degenerate = !(e.ee > 0);
+        size_t k = 0;
+#if defined(__SSE2__)
+        // Two points at a time with the same IEEE operations (x86-64 always has SSE2).
+        if (!degenerate) {
+            const __m128d ax = _mm_set1_pd(e.ax), ay = _mm_set1_pd(e.ay);
+            const __m128d ex = _mm_set1_pd(e.ex), ey = _mm_set1_pd(e.ey), ee = _mm_set1_pd(e.ee);
+            const __m128d zero = _mm_setzero_pd(), one = _mm_set1_pd(1.0);
+            for (; k + 2 <= n; k += 2) {
+                const __m128d wx = _mm_sub_pd(_mm_loadu_pd(qx + k), ax);
+                const __m128d wy = _mm_sub_pd(_mm_loadu_pd(qy + k), ay);
+                const __m128d num = _mm_add_pd(_mm_mul_pd(wx, ex), _mm_mul_pd(wy, ey));
+                const __m128d low = _mm_cmple_pd(num, zero);
+                const __m128d high = _mm_andnot_pd(low, _mm_cmpge_pd(num, ee));
+                __m128d t = _mm_andnot_pd(low, _mm_div_pd(num, ee));
+                t = _mm_or_pd(_mm_and_pd(high, one), _mm_andnot_pd(high, t));
+                const __m128d dx = _mm_sub_pd(wx, _mm_mul_pd(t, ex));
+                const __m128d dy = _mm_sub_pd(wy, _mm_mul_pd(t, ey));
+                const __m128d d2 = _mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy));
+                _mm_storeu_pd(nearest2 + k, _mm_min_pd(d2, _mm_loadu_pd(nearest2 + k)));
+            }
+        }
+#endif
+        for (; k < n; ++k) {
+            const double wx = qx[k] - e.ax, wy = qy[k] - e.ay;
+            const double num = wx * e.ex + wy * e.ey;
+            const double ratio = num / e.ee;
+            const double t = degenerate || num <= 0 ? 0.0 : num >= e.ee ? 1.0 : ratio;
+            const double dx = wx - t * e.ex, dy = wy - t * e.ey;
+            const double d2 = dx * dx + dy * dy;
+            nearest2[k] = d2 < nearest2[k] ? d2 : nearest2[k];
+        }
     }
     // The squared distance from q to the outline, and in `near` (ascending) the edges within
     // reach2 of q. A run is skipped only when its box's distance, less a bound far above the
@@ -163,9 +204,18 @@ void GroupGrid::build(std::span<const PhotonGroup> groups, uint32_t cellsPerGrou
     for (const PhotonGroup& g : groups) forCells(g, [&](size_t c) { ++m_cellStart[c + 1]; });
     for (size_t c = 0; c < cells; ++c) m_cellStart[c + 1] += m_cellStart[c];
     m_cellGroups.resize(m_cellStart[cells]);
+    // Each group's entries in the order its box's cells are visited (x fastest), so the
+    // classification finds a cell's entry without searching the cell's list.
     std::vector<uint32_t> fill(m_cellStart.begin(), m_cellStart.end() - 1);
-    for (uint32_t gi = 0; gi < groups.size(); ++gi)
-        forCells(groups[gi], [&](size_t c) { m_cellGroups[fill[c]++] = gi; });
+    std::vector<uint32_t> entryOf(m_cellGroups.size());
+    std::vector<size_t> firstEntry(groups.size() + 1, 0);
+    for (uint32_t gi = 0, k = 0; gi < groups.size(); ++gi) {
+        forCells(groups[gi], [&](size_t c) {
+            entryOf[k++] = fill[c];
+            m_cellGroups[fill[c]++] = gi;
+        });
+        firstEntry[gi + 1] = k;
+    }
 
     // Classify every entry by the cell's projection onto the group's plane (a disk of the cell's
     // half diagonal around the projected centre): wholly inside the boundary (kept, with how far
@@ -206,12 +256,21 @@ void GroupGrid::build(std::span<const PhotonGroup> groups, uint32_t cellsPerGrou
     // Each entry is a function of its group and cell alone, written to its own slot: the same
     // grid for any thread count. Parallel over groups, and over a large group's rows of cells (a
     // floor-wide beam spans thousands of cells; it would otherwise run on one thread).
-    const CellFrame frame{lo, cellSize, halfDiag, subSize, subHalfDiag};
-    tbb::parallel_for(tbb::blocked_range<uint32_t>(0, uint32_t(groups.size()), 1),
-                      [&](const auto& r) {
-                          for (uint32_t gi = r.begin(); gi != r.end(); ++gi)
-                              classifyGroup(groups[gi], gi, frame, exhaustiveEdges);
-                      });
+    CellFrame frame{lo, cellSize, halfDiag, subSize, subHalfDiag, m_sub[0], m_sub[0] * m_sub[1],
+                    0,  0,        0,        0};
+    for (uint32_t k = 0; k < m_subCount; ++k) {
+        const uint32_t sx = k % m_sub[0], sy = (k / m_sub[0]) % m_sub[1];
+        const uint64_t bit = uint64_t(1) << k;
+        if (sx == 0) frame.firstX |= bit;
+        if (sx + 1 == m_sub[0]) frame.lastX |= bit;
+        if (sy == 0) frame.firstY |= bit;
+        if (sy + 1 == m_sub[1]) frame.lastY |= bit;
+    }
+    tbb::parallel_for(
+        tbb::blocked_range<uint32_t>(0, uint32_t(groups.size()), 1), [&](const auto& r) {
+            for (uint32_t gi = r.begin(); gi != r.end(); ++gi)
+                classifyGroup(groups[gi], &entryOf[firstEntry[gi]], frame, exhaustiveEdges);
+        });
     // Drop the wholly-outside entries (lists stay ascending).
     size_t w = 0;
     for (size_t c = 0; c < cells; ++c) {
@@ -231,7 +290,20 @@ void GroupGrid::build(std::span<const PhotonGroup> groups, uint32_t cellsPerGrou
     m_subOut.resize(w), m_subOut.shrink_to_fit();
 }
 
-void GroupGrid::classifyGroup(const PhotonGroup& g, uint32_t gi, const CellFrame& f,
+uint64_t GroupGrid::subComponent(uint64_t seed, uint64_t decided, const CellFrame& f) const {
+    uint64_t comp = seed;
+    for (;;) {
+        uint64_t grown = comp | ((comp & ~f.lastX) << 1) | ((comp & ~f.firstX) >> 1);
+        if (m_sub[1] > 1)
+            grown |= ((comp & ~f.lastY) << f.strideY) | ((comp & ~f.firstY) >> f.strideY);
+        if (m_sub[2] > 1) grown |= (comp << f.strideZ) | (comp >> f.strideZ);
+        grown &= decided;
+        if (grown == comp) return comp;
+        comp = grown;
+    }
+}
+
+void GroupGrid::classifyGroup(const PhotonGroup& g, const uint32_t* entryOf, const CellFrame& f,
                               bool exhaustiveEdges) {
     if (g.boundary.kind() == GroupBoundary::Kind::Empty) return;
     const GridEdgeRuns edges(g.boundary.outline());
@@ -267,19 +339,27 @@ void GroupGrid::classifyGroup(const PhotonGroup& g, uint32_t gi, const CellFrame
     }
     const size_t nx = size_t(c1[0] - c0[0] + 1), ny = size_t(c1[1] - c0[1] + 1);
     const size_t rows = ny * size_t(c1[2] - c0[2] + 1);
-    auto cell = [&](int x, int y, int z, std::vector<uint32_t>& near, std::vector<double>& lb) {
-        const size_t c = size_t((z * m_res[1] + y) * m_res[0] + x);
-        const auto first = m_cellGroups.begin() + m_cellStart[c];
-        const auto last = m_cellGroups.begin() + m_cellStart[c + 1];
-        const auto it = std::lower_bound(first, last, gi);
-        if (it == last || *it != gi) return;
-        const size_t entry = size_t(it - m_cellGroups.begin());
+    // Containment is constant along a segment that stays farther than the boundary test's
+    // tolerances from the outline. Two neighbouring cells (sub-cells) whose centres lie farther
+    // than their projected half diagonal plus the margin from every edge are joined by such a
+    // segment (its points are within that half diagonal of one end), so the boundary test is
+    // made once per run of such cells along a row and once per joined set of such sub-cells;
+    // the scan of every edge tests each one, as the reference. Not for a disk, whose test is the
+    // circle and whose outline the inscribed 16-gon.
+    const bool join = !exhaustiveEdges && g.boundary.kind() != GroupBoundary::Kind::Disk;
+    struct RowState {
+        bool far = false, in = false; // the previous cell in the row
+    };
+    auto cell = [&](int x, int y, int z, size_t entry, std::vector<uint32_t>& near,
+                    std::vector<double>& lb, RowState& row) {
         const Vec3f cmin =
             f.lo + Vec3f(float(x) * f.cellSize.x, float(y) * f.cellSize.y, float(z) * f.cellSize.z);
         const Vec2f q = pl.project(cmin + f.cellSize * 0.5f);
         // Distance to the outline, and the edges that come near the cell's disk.
         const float dist = float(std::sqrt(edges.nearest(q, reach2, near, lb, exhaustiveEdges)));
-        const bool in = g.boundary.contains2d(q);
+        const bool far = dist > cellHalf + margin;
+        const bool in = far && row.far && join ? row.in : g.boundary.contains2d(q);
+        row.far = far, row.in = in;
         float cls = -1.0f;
         if (in && dist - cellHalf - margin >= 0)
             cls = dist - cellHalf - margin;
@@ -293,9 +373,8 @@ void GroupGrid::classifyGroup(const PhotonGroup& g, uint32_t gi, const CellFrame
         // failing both decides "across" without the boundary test. Away from the tests' common
         // threshold (relative 1e-4, far beyond float rounding) the squared distance alone
         // decides them; near it the distance is rounded as the tests round it.
-        uint64_t subIn = 0, subOut = 0;
-        const double tt = double(subHalf + margin) * double(subHalf + margin);
-        const double passAll = tt * (1 + 1e-4), failAll = tt * (1 - 1e-4);
+        double qx[64], qy[64], nearest2[64]; // the sub-cells' projected centres (floats)
+        auto centre = [&](uint32_t k) { return Vec2f(float(qx[k]), float(qy[k])); };
         for (uint32_t k = 0, sx = 0, sy = 0, sz = 0; k < m_subCount; ++k) {
             if (k > 0 && ++sx == m_sub[0]) // k = sx + m_sub[0] (sy + m_sub[1] sz), no division
                 if (sx = 0; ++sy == m_sub[1]) sy = 0, ++sz;
@@ -303,34 +382,50 @@ void GroupGrid::classifyGroup(const PhotonGroup& g, uint32_t gi, const CellFrame
                 cmin + Vec3f((float(sx) + 0.5f) * f.subSize.x, (float(sy) + 0.5f) * f.subSize.y,
                              (float(sz) + 0.5f) * f.subSize.z);
             const Vec2f qs = pl.project(sc);
-            bool allIn = true, allOut = true;
-            for (uint32_t i : near) {
-                const double d2 = edges.edge2(i, qs);
-                if (d2 > passAll) continue;
-                if (d2 < failAll) {
-                    allIn = allOut = false;
-                    break;
-                }
-                const float ds = float(std::sqrt(d2));
-                allIn = allIn && ds - subHalf - margin >= 0;
-                allOut = allOut && ds > subHalf + margin;
-                if (!allIn && !allOut) break;
-            }
-            if (!allIn && !allOut) continue;
-            const bool ins = g.boundary.contains2d(qs);
-            if (ins && allIn)
-                subIn |= uint64_t(1) << k;
-            else if (!ins && allOut)
-                subOut |= uint64_t(1) << k;
+            qx[k] = qs.x, qy[k] = qs.y, nearest2[k] = INFINITY;
         }
-        m_subIn[entry] = subIn, m_subOut[entry] = subOut;
+        if (exhaustiveEdges) // the reference: each point against each near edge, one at a time
+            for (uint32_t k = 0; k < m_subCount; ++k)
+                for (uint32_t i : near)
+                    nearest2[k] =
+                        std::min(nearest2[k],
+                                 segmentDistance2(loop[i], loop[(i + 1) % loop.size()], centre(k)));
+        else
+            for (uint32_t i : near) edges.foldEdge(i, qx, qy, nearest2, m_subCount);
+        uint64_t allInMask = 0, allOutMask = 0;
+        const double tt = double(subHalf + margin) * double(subHalf + margin);
+        const double passAll = tt * (1 + 1e-4), failAll = tt * (1 - 1e-4);
+        for (uint32_t k = 0; k < m_subCount; ++k) {
+            const double d2 = nearest2[k];
+            bool allIn = true, allOut = true;
+            if (d2 < failAll) {
+                allIn = allOut = false;
+            } else if (d2 <= passAll) {
+                const float ds = float(std::sqrt(d2));
+                allIn = ds - subHalf - margin >= 0;
+                allOut = ds > subHalf + margin;
+            }
+            if (allIn) allInMask |= uint64_t(1) << k;
+            if (allOut) allOutMask |= uint64_t(1) << k;
+        }
+        const uint64_t decided = allInMask | allOutMask;
+        uint64_t inside = 0;
+        for (uint64_t todo = decided; todo;) {
+            const uint64_t seed = todo & (~todo + 1);
+            const uint64_t joined = join ? subComponent(seed, decided, f) : seed;
+            if (g.boundary.contains2d(centre(uint32_t(std::countr_zero(seed))))) inside |= joined;
+            todo &= ~joined;
+        }
+        m_subIn[entry] = inside & allInMask, m_subOut[entry] = ~inside & allOutMask;
     };
     auto rowRange = [&](size_t r0, size_t r1) {
         std::vector<uint32_t> near;
         std::vector<double> lb;
         for (size_t row = r0; row < r1; ++row) {
             const int y = c0[1] + int(row % ny), z = c0[2] + int(row / ny);
-            for (int x = c0[0]; x <= c1[0]; ++x) cell(x, y, z, near, lb);
+            RowState state;
+            for (int x = c0[0]; x <= c1[0]; ++x)
+                cell(x, y, z, entryOf[row * nx + size_t(x - c0[0])], near, lb, state);
         }
     };
     if (nx * rows >= 512 && rows > 1)

@@ -154,10 +154,18 @@ private:
         float halfDiag;
         Vec3f subSize;
         float subHalfDiag;
+        // The sub-cells' neighbour steps as bit shifts, and the bits of the first and last
+        // sub-cell along x and y (no neighbour beyond them).
+        uint32_t strideY, strideZ;
+        uint64_t firstX, lastX, firstY, lastY;
     };
+    // The decided sub-cells (bits of `decided`) joined to `seed` through face neighbours.
+    uint64_t subComponent(uint64_t seed, uint64_t decided, const CellFrame& f) const;
     // Classifies group gi's entries (m_cellInner, m_subIn, m_subOut); parallel over its rows of
     // cells when it spans many.
-    void classifyGroup(const PhotonGroup& g, uint32_t gi, const CellFrame& f, bool exhaustiveEdges);
+    // entryOf: the group's entries, its box's cells in order (x fastest, then y, then z).
+    void classifyGroup(const PhotonGroup& g, const uint32_t* entryOf, const CellFrame& f,
+                       bool exhaustiveEdges);
     static constexpr float kOutside = -2.0f; // an entry's class while building: wholly outside
     Vec3f m_gridMin{0, 0, 0}, m_gridInv{0, 0, 0};
     int m_res[3] = {0, 0, 0};
