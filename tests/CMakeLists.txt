@@ -22,8 +22,15 @@ foreach(area sceneformat engine photon grouping experiments jobs server robustne
     # unoptimised under the sanitizers, which halves their compile time, the bulk of that build;
     # -O1 in Release, a third less compile time than -O2 for the same suite time.
     target_compile_options(${area}_tests PRIVATE $<$<CONFIG:Asan>:-O0> $<$<CONFIG:Release>:-O1>)
+    # CTest starts the costliest tests first, by the last run's times; a clean clone (CI) has
+    # none, and would start the photon area's minute-long convergence tests a third of the way
+    # through the suite, where they end the run alone. Their area starts first.
+    set(area_cost 0)
+    if(area STREQUAL "photon")
+      set(area_cost 1)
+    endif()
     gtest_discover_tests(${area}_tests DISCOVERY_TIMEOUT 60
-      PROPERTIES LABELS ${area} ENVIRONMENT "GPM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+      PROPERTIES LABELS ${area} ENVIRONMENT "GPM_SOURCE_DIR=${PROJECT_SOURCE_DIR}" COST ${area_cost})
   endif()
 endforeach()
 
