@@ -161,9 +161,9 @@ private:
     };
     // The decided sub-cells (bits of `decided`) joined to `seed` through face neighbours.
     uint64_t subComponent(uint64_t seed, uint64_t decided, const CellFrame& f) const;
-    // Classifies group gi's entries (m_cellInner, m_subIn, m_subOut); parallel over its rows of
-    // cells when it spans many.
-    // entryOf: the group's entries, its box's cells in order (x fastest, then y, then z).
+    // Classifies a group's entries (m_cellInner, m_subIn, m_subOut), given in entryOf in its
+    // box's cell order (x fastest, then y, then z); parallel over its rows of cells when it
+    // spans many.
     void classifyGroup(const PhotonGroup& g, const uint32_t* entryOf, const CellFrame& f,
                        bool exhaustiveEdges);
     static constexpr float kOutside = -2.0f; // an entry's class while building: wholly outside
