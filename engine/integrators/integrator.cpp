@@ -214,9 +214,10 @@ SpecularChain followSpecularChain(const Scene& scene, Ray ray, SampledWavelength
                                   uint32_t maxDepth, FirstHitCache* first) {
     SpecularChain c;
     if (!wl.spectral) c.throughput.v[3] = 0; // RGB in v[0..2] until a dispersive interface
+    bool escapes = false;                    // the ray would miss: no need to cast it (EscapeTest)
     for (bool camera = true;; camera = false) {
         Hit h;
-        if (!(camera ? intersectFirst(scene, ray, h, first) : scene.intersect(ray, h))) {
+        if (escapes || !(camera ? intersectFirst(scene, ray, h, first) : scene.intersect(ray, h))) {
             if (const Light* env = scene.environment())
                 c.emitted += c.throughput * env->Le(ray.d, wl);
             return c;
@@ -242,6 +243,7 @@ SpecularChain followSpecularChain(const Scene& scene, Ray ray, SampledWavelength
         c.viaSpecular = true;
         if (c.throughput.isBlack()) return c;
         ray = spawnRay(h, bs.wi);
+        escapes = scene.radianceEscape().escapes(h, ray);
     }
 }
 

@@ -26,9 +26,11 @@ PathSample tracePath(const Scene& scene, Ray ray, SampledWavelengths& wl, Rng& r
         if (firstDelta) out.specular += c;
         if (sawDiffuse && deltaSinceDiffuse) out.caustic += c; // L S+ D ... E
     };
+    bool escapes = false; // the ray would miss: no need to cast it (EscapeTest)
     for (uint32_t depth = 0;;) {
         Hit h;
-        if (!(firstVertex ? intersectFirst(scene, ray, h, first) : scene.intersect(ray, h))) {
+        if (escapes ||
+            !(firstVertex ? intersectFirst(scene, ray, h, first) : scene.intersect(ray, h))) {
             if (const Light* env = scene.environment()) {
                 float w = specular ? 1.0f
                                    : misEmissionWeight(scene, scene.environmentIndex(), prevP,
@@ -87,6 +89,7 @@ PathSample tracePath(const Scene& scene, Ray ray, SampledWavelengths& wl, Rng& r
             beta *= 1.0f / (1.0f - q);
         }
         ray = spawnRay(h, bs.wi);
+        escapes = scene.radianceEscape().escapes(h, ray);
     }
     return out;
 }

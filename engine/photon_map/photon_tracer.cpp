@@ -67,7 +67,8 @@ struct ChunkOut {
     std::vector<uint8_t> depths;
     uint64_t traced = 0;
     uint64_t nan = 0;
-    uint64_t segments = 0; // intersection rays traced
+    uint64_t segments = 0; // path segments, cast or not (the segment budget counts both)
+    uint64_t escaped = 0;  // of those, not cast: they could meet nothing (EscapeTest)
     uint64_t spectral = 0; // photons that committed to wavelengths (met a dispersive surface)
 };
 
@@ -112,14 +113,19 @@ void tracePhoton(const TraceContext& ctx, uint64_t index, ChunkOut& out) {
 
     const uint32_t histBegin = uint32_t(out.history.size());
     if (st.recordHistories) out.history.push_back(uint32_t(li));
-    bool anyDiffuse = false, anySpecular = false;
+    bool anyDiffuse = false, anySpecular = false, escapes = false;
     for (uint32_t depth = 0; depth < st.maxDepth; ++depth) {
         Hit hit;
+        ++out.segments;
+        // It would miss, or meet a light quad: the photon ends either way, as it does below.
+        if (escapes) {
+            ++out.escaped;
+            break;
+        }
         if (st.recordRaysEvery > 0 && index % st.recordRaysEvery == 0) {
             out.rays.push_back(ray);
             out.depths.push_back(uint8_t(std::min<uint32_t>(depth, 255)));
         }
-        ++out.segments;
         if (!scene.intersect(ray, hit)) break;
         if (hit.light >= 0) break; // light quads are black
         if (st.recordHistories) out.history.push_back(hit.facet);
@@ -175,6 +181,7 @@ void tracePhoton(const TraceContext& ctx, uint64_t index, ChunkOut& out) {
         if (!(q > 0) || rng.uniform() >= q) break;
         beta *= bs.weight * (1.0f / q);
         ray = spawnRay(hit, bs.wi);
+        escapes = scene.photonEscape().escapes(hit, ray);
     }
 }
 
@@ -250,7 +257,7 @@ uint64_t runPass(TraceContext ctx, MapBuilder* caustic, MapBuilder* global, uint
                 out.history.clear();
                 out.rays.clear();
                 out.depths.clear();
-                out.traced = out.nan = out.segments = out.spectral = 0;
+                out.traced = out.nan = out.segments = out.escaped = out.spectral = 0;
                 uint64_t lo = emitted + c * chunk, hi = std::min(emitted + n, lo + chunk);
                 for (uint64_t i = lo; i < hi; ++i) tracePhoton(ctx, i, out);
             }
@@ -260,6 +267,7 @@ uint64_t runPass(TraceContext ctx, MapBuilder* caustic, MapBuilder* global, uint
             result.nanPhotons += out.nan;
             result.spectralPhotons += out.spectral;
             segments += out.segments;
+            result.escapedSegments += out.escaped;
             result.recordedRays.insert(result.recordedRays.end(), out.rays.begin(), out.rays.end());
             result.recordedDepths.insert(result.recordedDepths.end(), out.depths.begin(),
                                          out.depths.end());
@@ -405,6 +413,9 @@ void reportPhotonPass(const PhotonPassResult& r, RenderStats& stats) {
     if (r.spectralPhotons > 0)
         stats.set("photons", "spectral", int64_t(r.spectralPhotons), "photons");
     stats.set("photons", "photon_rays", int64_t(r.rays), "rays");
+    // Segments that could meet nothing a photon can use (leaving the stone away from the floor),
+    // so no ray was cast for them; the *_segments counts include them.
+    stats.set("photons", "escaped_segments", int64_t(r.escapedSegments), "rays");
     stats.set("photons", "caustic_emitted", int64_t(r.caustic.emitted), "photons");
     stats.set("photons", "caustic_stored", int64_t(r.caustic.photons.size()), "photons");
     stats.set("photons", "global_emitted", int64_t(r.global.emitted), "photons");

@@ -297,6 +297,8 @@ Scene::Scene(const SceneDesc& desc, const SpectralContext& spectral)
         throw std::runtime_error("embree: scene build failed (error " + std::to_string(int(err)) +
                                  ")");
     m_camera = Camera(desc.camera, int(desc.render.width), int(desc.render.height));
+    m_photonEscape = EscapeTest(*this, false);
+    m_radianceEscape = EscapeTest(*this, true);
     m_buildSeconds = nowSeconds() - t0;
 }
 

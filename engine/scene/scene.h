@@ -6,6 +6,7 @@
 #include "engine/camera/camera.h"
 #include "engine/lights/light.h"
 #include "engine/materials/material.h"
+#include "engine/scene/escape_test.h"
 #include "engine/spectral/spectrum.h"
 #include "scenedesc/scene_desc.h"
 
@@ -96,6 +97,11 @@ public:
     void resetRayCount();
     double buildSeconds() const { return m_buildSeconds; }
 
+    // Rays that need not be cast because they would miss (engine/scene/escape_test.h): for
+    // photons, to which area light quads are black, and for radiance, which must see them.
+    const EscapeTest& photonEscape() const { return m_photonEscape; }
+    const EscapeTest& radianceEscape() const { return m_radianceEscape; }
+
 private:
     struct Impl;
     std::unique_ptr<Impl> m_impl;
@@ -111,6 +117,7 @@ private:
     uint32_t m_facetCount = 0;
     size_t m_triangleCount = 0;
     double m_buildSeconds = 0;
+    EscapeTest m_photonEscape, m_radianceEscape;
 };
 
 } // namespace gpm

@@ -1,0 +1,45 @@
+// Whether a ray spawned off a surface provably meets nothing, so it need not be cast: it leaves
+// its object for good and misses every other box. Most of the diamond's unstored caustic
+// photons end so, leaving the crown upwards, and so do many camera paths out of the stone; Embree
+// would spend a traversal to learn it. Scene owns two: one for photons, to which an area light's
+// quad is black (a photon ends there as on a miss), and one for radiance, which must see it.
+#pragma once
+
+#include "core/math.h"
+#include "core/ray.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace gpm {
+
+class Scene;
+
+class EscapeTest {
+public:
+    EscapeTest() = default;
+    // Boxes of the scene's objects, and of its area lights' quads when `lightsBlock`; off when
+    // there are more than kMaxBoxes, where Embree's BVH answers faster than a list of boxes.
+    EscapeTest(const Scene& scene, bool lightsBlock);
+
+    // True when `spawned` (a ray spawned off `hit`) cannot meet anything: it leaves `hit`'s
+    // object for good (outward from a convex solid, or off a plane) and its half-line misses
+    // every other box, widened well past float rounding. Then intersect() would miss.
+    bool escapes(const Hit& hit, const Ray& spawned) const;
+
+    bool enabled() const { return m_enabled; }
+
+    static constexpr size_t kMaxBoxes = 8;
+
+private:
+    struct Box {
+        Vec3f lo, hi;
+    };
+    void addBox(const Vec3f& lo, const Vec3f& hi, float margin);
+
+    std::vector<Box> m_boxes;      // per object, then per area light when they block; widened
+    std::vector<uint8_t> m_leaves; // per object: 1 convex (outward leaves), 2 planar, 0 neither
+    bool m_enabled = false;
+};
+
+} // namespace gpm
