@@ -43,14 +43,6 @@ Material::Material(const MaterialDesc& desc, const SpectralContext& ctx)
     }
 }
 
-float Material::ior(float lambda) const {
-    if (m_iorTable.empty()) return m_iorConstant;
-    float x = std::clamp(lambda - kLambdaMin, 0.0f, float(m_iorTable.size() - 1));
-    size_t i = std::min(size_t(x), m_iorTable.size() - 2);
-    float f = x - float(i);
-    return m_iorTable[i] * (1 - f) + m_iorTable[i + 1] * f;
-}
-
 float Material::iorHero(const SampledWavelengths& wl) const {
     if (!m_dispersive || !wl.spectral) return m_iorConstant;
     return ior(wl.lambda[0]);

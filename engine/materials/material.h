@@ -8,6 +8,8 @@
 #include "engine/spectral/spectrum.h"
 #include "scenedesc/scene_desc.h"
 
+#include <algorithm>
+#include <cstddef>
 #include <vector>
 
 namespace gpm {
@@ -55,8 +57,14 @@ public:
     const Vec3f& absorptionRgb() const { return m_absorption; }
 
     // Index of refraction at a wavelength in nm (tabulated from IorDesc::eval; RGB mode callers
-    // pass kRgbModeLambda).
-    float ior(float lambda) const;
+    // pass kRgbModeLambda). Inline: a dispersive sample reads it once per wavelength.
+    float ior(float lambda) const {
+        if (m_iorTable.empty()) return m_iorConstant;
+        float x = std::clamp(lambda - kLambdaMin, 0.0f, float(m_iorTable.size() - 1));
+        size_t i = std::min(size_t(x), m_iorTable.size() - 2);
+        float f = x - float(i);
+        return m_iorTable[i] * (1 - f) + m_iorTable[i + 1] * f;
+    }
     // IOR for the hero wavelength of `wl` (or the RGB-mode wavelength).
     float iorHero(const SampledWavelengths& wl) const;
 

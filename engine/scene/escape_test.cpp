@@ -66,34 +66,24 @@ void EscapeTest::addBox(const Vec3f& lo, const Vec3f& hi, float margin) {
     m_boxes.push_back({lo - m, hi + m});
 }
 
-bool EscapeTest::escapes(const Hit& hit, const Ray& spawned) const {
-    if (!m_enabled || hit.object >= m_leaves.size()) return false;
-    float c = dot(spawned.d, hit.ng);
-    switch (m_leaves[hit.object]) {
-    case 1: // convex, ng outward as wound: the half-line stays beyond the hit facet's plane
-        if (!(c > 0)) return false;
-        break;
-    case 2: // planar: spawned to the side it leaves towards, it never comes back
-        if (!(c != 0)) return false;
-        break;
-    default:
-        return false;
-    }
-    const Vec3f& o = spawned.o;
-    const Vec3f& d = spawned.d;
+bool EscapeTest::missesOtherBoxes(uint32_t self, const Ray& ray) const {
+    const Vec3f& o = ray.o;
+    const Vec3f& d = ray.d;
     if (!isFinite(o) || !isFinite(d)) return false;
+    // Read only on the axes where d is not 0.
+    const Vec3f inv(d.x != 0 ? 1.0f / d.x : 0.0f, d.y != 0 ? 1.0f / d.y : 0.0f,
+                    d.z != 0 ? 1.0f / d.z : 0.0f);
     for (size_t i = 0; i < m_boxes.size(); ++i) {
-        if (i == hit.object) continue;
+        if (i == self) continue;
         const Box& b = m_boxes[i];
-        float tNear = std::max(spawned.tmin, 0.0f), tFar = spawned.tmax;
+        float tNear = std::max(ray.tmin, 0.0f), tFar = ray.tmax;
         bool meets = true;
         for (int a = 0; a < 3 && meets; ++a) {
             if (d[a] == 0) {
                 meets = o[a] >= b.lo[a] && o[a] <= b.hi[a];
                 continue;
             }
-            float inv = 1.0f / d[a];
-            float t0 = (b.lo[a] - o[a]) * inv, t1 = (b.hi[a] - o[a]) * inv;
+            float t0 = (b.lo[a] - o[a]) * inv[a], t1 = (b.hi[a] - o[a]) * inv[a];
             if (t0 > t1) std::swap(t0, t1);
             tNear = std::max(tNear, t0);
             tFar = std::min(tFar, t1);

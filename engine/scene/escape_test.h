@@ -25,7 +25,22 @@ public:
     // True when `spawned` (a ray spawned off `hit`) cannot meet anything: it leaves `hit`'s
     // object for good (outward from a convex solid, or off a plane) and its half-line misses
     // every other box, widened well past float rounding. Then intersect() would miss.
-    bool escapes(const Hit& hit, const Ray& spawned) const;
+    // Inline up to the leave test: most rays spawned inside a stone go back in and stop there.
+    bool escapes(const Hit& hit, const Ray& spawned) const {
+        if (!m_enabled || hit.object >= m_leaves.size()) return false;
+        float c = dot(spawned.d, hit.ng);
+        switch (m_leaves[hit.object]) {
+        case 1: // convex, ng outward as wound: the half-line stays beyond the hit facet's plane
+            if (!(c > 0)) return false;
+            break;
+        case 2: // planar: spawned to the side it leaves towards, it never comes back
+            if (!(c != 0)) return false;
+            break;
+        default:
+            return false;
+        }
+        return missesOtherBoxes(hit.object, spawned);
+    }
 
     bool enabled() const { return m_enabled; }
 
@@ -36,6 +51,8 @@ private:
         Vec3f lo, hi;
     };
     void addBox(const Vec3f& lo, const Vec3f& hi, float margin);
+    // Whether the half-line misses every box but object `self`'s.
+    bool missesOtherBoxes(uint32_t self, const Ray& ray) const;
 
     std::vector<Box> m_boxes;      // per object, then per area light when they block; widened
     std::vector<uint8_t> m_leaves; // per object: 1 convex (outward leaves), 2 planar, 0 neither
