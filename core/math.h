@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 namespace gpm {
 
@@ -155,6 +156,20 @@ struct Mat4 {
                 (b * f - c * e) * n.x + (c * d - a * f) * n.y + (a * e - b * d) * n.z};
         return r;
     }
+};
+
+// An axis-aligned box; empty until a point is added.
+struct Bounds3f {
+    static constexpr float kInf = std::numeric_limits<float>::infinity();
+    Vec3f lo{kInf, kInf, kInf};
+    Vec3f hi{-kInf, -kInf, -kInf};
+    void expand(const Vec3f& p) {
+        lo = vmin(lo, p);
+        hi = vmax(hi, p);
+    }
+    bool empty() const { return lo.x > hi.x; }
+    Vec3f center() const { return (lo + hi) * 0.5f; }
+    Vec3f diagonal() const { return hi - lo; }
 };
 
 } // namespace gpm

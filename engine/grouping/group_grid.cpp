@@ -408,13 +408,16 @@ void GroupGrid::classifyGroup(const PhotonGroup& g, const uint32_t* entryOf, con
             if (allIn) allInMask |= uint64_t(1) << k;
             if (allOut) allOutMask |= uint64_t(1) << k;
         }
+        // One boundary test per joined set of decided sub-cells: the lowest sub-cell not yet
+        // tested, at the centre of its set, decides the whole set.
         const uint64_t decided = allInMask | allOutMask;
-        uint64_t inside = 0;
-        for (uint64_t todo = decided; todo;) {
-            const uint64_t seed = todo & (~todo + 1);
+        uint64_t inside = 0, untested = decided;
+        while (untested != 0) {
+            const int first = std::countr_zero(untested);
+            const uint64_t seed = uint64_t(1) << first;
             const uint64_t joined = join ? subComponent(seed, decided, f) : seed;
-            if (g.boundary.contains2d(centre(uint32_t(std::countr_zero(seed))))) inside |= joined;
-            todo &= ~joined;
+            if (g.boundary.contains2d(centre(uint32_t(first)))) inside |= joined;
+            untested &= ~joined;
         }
         m_subIn[entry] = inside & allInMask, m_subOut[entry] = ~inside & allOutMask;
     };

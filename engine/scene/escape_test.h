@@ -30,13 +30,13 @@ public:
         if (!m_enabled || hit.object >= m_leaves.size()) return false;
         float c = dot(spawned.d, hit.ng);
         switch (m_leaves[hit.object]) {
-        case 1: // convex, ng outward as wound: the half-line stays beyond the hit facet's plane
+        case kConvex: // ng outward as wound: the half-line stays beyond the hit facet's plane
             if (!(c > 0)) return false;
             break;
-        case 2: // planar: spawned to the side it leaves towards, it never comes back
+        case kPlanar: // spawned to the side it leaves towards, it never comes back
             if (!(c != 0)) return false;
             break;
-        default:
+        case kStays:
             return false;
         }
         return missesOtherBoxes(hit.object, spawned);
@@ -47,15 +47,14 @@ public:
     static constexpr size_t kMaxBoxes = 8;
 
 private:
-    struct Box {
-        Vec3f lo, hi;
-    };
-    void addBox(const Vec3f& lo, const Vec3f& hi, float margin);
+    // How a spawned ray can leave an object for good: outward from a convex solid, off a plane
+    // to either side, or not provably at all.
+    enum Leave : uint8_t { kStays, kConvex, kPlanar };
     // Whether the half-line misses every box but object `self`'s.
     bool missesOtherBoxes(uint32_t self, const Ray& ray) const;
 
-    std::vector<Box> m_boxes;      // per object, then per area light when they block; widened
-    std::vector<uint8_t> m_leaves; // per object: 1 convex (outward leaves), 2 planar, 0 neither
+    std::vector<Bounds3f> m_boxes; // per object, then per area light when they block; widened
+    std::vector<Leave> m_leaves;   // per object
     bool m_enabled = false;
 };
 

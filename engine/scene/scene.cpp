@@ -69,8 +69,27 @@ struct GeomInfo {
     std::vector<uint32_t> ownFacets;
     Bounds3f bounds;
     bool closed = false; // every edge shared by exactly two triangles
+    bool planar = false; // every vertex on one plane (planarOf)
     ClosedSolid solid;   // closed meshes only
 };
+
+// Whether every vertex lies on the plane of the first proper triangle, within 1e-6 of the
+// coordinate scale: a tenth of a spawned ray's clearance (offsetRayOrigin, 1e-5), so a ray
+// spawned off one side of such a mesh moves away from all of it.
+bool planarOf(const GeomInfo& g, size_t nv, size_t nt) {
+    const float scale = maxComponent(vmax(vabs(g.bounds.lo), vabs(g.bounds.hi)));
+    for (size_t t = 0; t < nt; ++t) {
+        const Vec3f& a = g.positions[g.triangles[t][0]];
+        Vec3f n = cross(g.positions[g.triangles[t][1]] - a, g.positions[g.triangles[t][2]] - a);
+        const float len = length(n);
+        if (!(len > 0)) continue;
+        n = n / len;
+        for (size_t i = 0; i < nv; ++i)
+            if (!(std::abs(dot(n, g.positions[i] - a)) <= 1e-6f * scale)) return false;
+        return true;
+    }
+    return false;
+}
 
 // The solid of a closed mesh: its facet planes when convex, else the box alone.
 ClosedSolid closedSolidOf(const GeomInfo& g, size_t nv, size_t nt) {
@@ -163,7 +182,10 @@ static void addTriangles(RTCDevice device, RTCScene scene, GeomInfo& g, size_t n
         g.errScale[t] =
             std::max(maxComponent(vabs(a)), std::max(maxComponent(vabs(b)), maxComponent(vabs(c))));
     }
-    if (g.closed) g.solid = closedSolidOf(g, nv, nt);
+    if (g.closed)
+        g.solid = closedSolidOf(g, nv, nt);
+    else
+        g.planar = planarOf(g, nv, nt);
 }
 
 Scene::Scene(const SceneDesc& desc, const SpectralContext& spectral)
@@ -439,6 +461,14 @@ uint64_t Scene::rayCount() const {
     uint64_t n = 0;
     for (auto& c : m_impl->counters) n += c.n.load(std::memory_order_relaxed);
     return n;
+}
+
+const Bounds3f& Scene::objectBounds(size_t objectIndex) const {
+    return m_impl->geoms[objectIndex].bounds; // objects are geometries 0 .. n-1
+}
+
+bool Scene::isPlanar(size_t objectIndex) const {
+    return objectIndex < m_objects.size() && m_impl->geoms[objectIndex].planar;
 }
 
 const ConvexSolid* Scene::convexSolid(size_t objectIndex) const {

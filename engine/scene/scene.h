@@ -18,18 +18,6 @@ namespace gpm {
 
 struct ConvexSolid;
 
-struct Bounds3f {
-    Vec3f lo{kInfinity, kInfinity, kInfinity};
-    Vec3f hi{-kInfinity, -kInfinity, -kInfinity};
-    void expand(const Vec3f& p) {
-        lo = vmin(lo, p);
-        hi = vmax(hi, p);
-    }
-    bool empty() const { return lo.x > hi.x; }
-    Vec3f center() const { return (lo + hi) * 0.5f; }
-    Vec3f diagonal() const { return hi - lo; }
-};
-
 // Per object: its mesh, its material and where its facet ids start in the global numbering.
 struct SceneObject {
     const ObjectDesc* desc = nullptr; // points into the SceneDesc the Scene was built from
@@ -94,6 +82,10 @@ public:
     // Object i's mesh as a convex solid (its facet planes), or null: not closed, not convex, or
     // too many triangles to test (engine/scene/convex_solid.h).
     const ConvexSolid* convexSolid(size_t objectIndex) const;
+    // Object i's box, and whether all its vertices lie on one plane (a floor, a quad, a flat
+    // mesh: a ray spawned off it never meets it again).
+    const Bounds3f& objectBounds(size_t objectIndex) const;
+    bool isPlanar(size_t objectIndex) const;
     void resetRayCount();
     double buildSeconds() const { return m_buildSeconds; }
 

@@ -88,3 +88,29 @@ TEST(EscapeTest, OffForManyObjects) {
     ASSERT_TRUE(scene.intersect(Ray{Vec3f(0, 2, 0), Vec3f(0, -1, 0)}, h));
     EXPECT_FALSE(scene.photonEscape().escapes(h, spawnRay(h, Vec3f(0, 1, 0))));
 }
+
+// Planarity is the geometry's, whatever the object's type: a flat mesh is planar, a bent quad
+// is not, closed solids never are. The escape test and pm's map plan both read it.
+TEST(EscapeTest, PlanarityIsTheGeometrys) {
+    SceneDesc s = test::baseScene(8, 8, 1);
+    int grey = test::addMaterial(s, test::matte("grey", 0.5f));
+    test::addFloor(s, 2, grey); // 0: a quad
+    test::addQuad(s, {Vec3f(3, 0, 0), Vec3f(3, 0, 1), Vec3f(4, 0.2f, 1), Vec3f(4, 0, 0)}, grey);
+    MeshData flat = makeQuad({Vec3f(0, 1, 5), Vec3f(1, 1, 5), Vec3f(1, 2, 5), Vec3f(0, 2, 5)});
+    test::addMesh(s, flat, grey, ObjectType::Mesh);                     // 2: a flat mesh
+    test::addBox(s, Vec3f(-1, 0, -1), Vec3f(-0.5f, 0.5f, -0.5f), grey); // 3: closed
+    Scene scene(s, SpectralContext{});
+    EXPECT_TRUE(scene.isPlanar(0));
+    EXPECT_FALSE(scene.isPlanar(1)) << "one corner 0.2 off the others' plane";
+    EXPECT_TRUE(scene.isPlanar(2));
+    EXPECT_FALSE(scene.isPlanar(3));
+    EXPECT_FALSE(scene.isPlanar(4)) << "out of range";
+    // Off the flat mesh, away from every other box: not cast.
+    Hit h;
+    ASSERT_TRUE(scene.intersect(Ray{Vec3f(0.5f, 1.5f, 6), Vec3f(0, 0, -1)}, h));
+    ASSERT_EQ(h.object, 2u);
+    const Ray back = spawnRay(h, Vec3f(0, 0, 1));
+    Hit h2;
+    EXPECT_FALSE(scene.intersect(back, h2));
+    EXPECT_TRUE(scene.photonEscape().escapes(h, back));
+}

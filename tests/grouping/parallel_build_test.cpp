@@ -83,8 +83,9 @@ TEST(ParallelGroupBuild, SameGroupsBoundariesAndGridForAnyThreadCount) {
         buildWith(threads, parallel);
         expectSameBuild(serial, parallel, threads);
     }
-    // The grid's classification skips runs of far outline edges; the scan of every edge is the
-    // reference, on one thread.
+    // The grid's classification skips runs of far outline edges, folds the sub-cells' distances
+    // two at a time and makes one boundary test per joined set of cells or sub-cells; the
+    // reference scans every edge for every point and tests every point, on one thread.
     GroupGrid exhaustive;
     tbb::task_arena(1).execute(
         [&] { exhaustive.build(serial.groups(), serial.settings().gridCellsPerGroup, true); });

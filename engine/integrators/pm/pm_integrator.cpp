@@ -69,10 +69,10 @@ PhotonMapPlan planPhotonMaps(const Scene& scene, const SceneDesc& desc) {
     const PhotonSettings& ps = desc.render.photons;
     int receivers = 0;
     bool nonPlanarReceiver = false;
-    for (const SceneObject& o : scene.objects()) {
-        if (!isReceiver(scene.materials()[o.materialIndex])) continue;
+    for (size_t i = 0; i < scene.objects().size(); ++i) {
+        if (!isReceiver(scene.materials()[scene.objects()[i].materialIndex])) continue;
         ++receivers;
-        if (o.desc && o.desc->type != ObjectType::Quad) nonPlanarReceiver = true;
+        if (!scene.isPlanar(i)) nonPlanarReceiver = true;
     }
     bool lit = false;
     for (const Light& l : scene.lights())
