@@ -26,7 +26,6 @@ struct Hit {
     Vec3f ng;                     // unit geometric normal as the triangle winds (v0,v1,v2 CCW)
     bool frontFace = true;        // dot(ray.d, ng) < 0
     uint32_t object = kInvalidId; // index into Scene::objects(); kInvalidId for an area light
-    uint32_t prim = kInvalidId;   // triangle index within the object's mesh
     uint32_t facet = kInvalidId;  // GLOBAL facet id: object offset + MeshData::facetIds[prim]
     int32_t light = -1;           // index into Scene::lights() when an area light's quad is hit
     const Material* material = nullptr; // never null on a hit (area light quads: black matte)

@@ -380,6 +380,9 @@ LoopOutput renderLoop(const SceneDesc& desc, const RenderControl& control, const
         stats.setTable(convergence);
         // Rays the vertex check cast again (Scene::retryCount); not in counts.rays.
         stats.set("counts", "vertex_retries", int64_t(scene.retryCount()), "rays");
+        // Rays of the whole job (photon passes too) a stone's facet planes answered instead of
+        // Embree (Scene::planeExitCount).
+        stats.set("counts", "plane_exits", int64_t(scene.planeExitCount()), "rays");
         result.stats = std::move(stats);
     });
     if (range) return out;

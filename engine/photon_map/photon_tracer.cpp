@@ -309,7 +309,7 @@ PhotonPassResult tracePhotons(const Scene& scene, const PhotonTracerSettings& se
                               double progressSpan) {
     PhotonPassResult result;
     double t0 = nowSeconds();
-    uint64_t rays0 = scene.rayCount();
+    uint64_t rays0 = scene.rayCount(), planeExits0 = scene.planeExitCount();
     for (const Light& l : scene.lights()) result.referencePower += l.power();
     if (scene.lightSampler().empty() || !(result.referencePower > 0) ||
         (settings.causticTarget == 0 && settings.globalTarget == 0))
@@ -386,6 +386,7 @@ PhotonPassResult tracePhotons(const Scene& scene, const PhotonTracerSettings& se
         }
     }
     result.rays = scene.rayCount() - rays0;
+    result.planeExitRays = scene.planeExitCount() - planeExits0;
     result.seconds = nowSeconds() - t0;
     return result;
 }
@@ -416,6 +417,8 @@ void reportPhotonPass(const PhotonPassResult& r, RenderStats& stats) {
     // Segments that could meet nothing a photon can use (leaving the stone away from the floor),
     // so no ray was cast for them; the *_segments counts include them.
     stats.set("photons", "escaped_segments", int64_t(r.escapedSegments), "rays");
+    // Of photon_rays, the ones a stone's facet planes answered instead of Embree (PlaneExit).
+    stats.set("photons", "plane_exit_rays", int64_t(r.planeExitRays), "rays");
     stats.set("photons", "caustic_emitted", int64_t(r.caustic.emitted), "photons");
     stats.set("photons", "caustic_stored", int64_t(r.caustic.photons.size()), "photons");
     stats.set("photons", "global_emitted", int64_t(r.global.emitted), "photons");

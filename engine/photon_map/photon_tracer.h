@@ -82,6 +82,7 @@ struct PhotonPassResult {
     uint64_t traced = 0;          // of those, traced (the rest carried nothing: aimed at no target)
     uint64_t rays = 0;            // intersection rays traced
     uint64_t escapedSegments = 0; // path segments not cast: they could meet nothing (EscapeTest)
+    uint64_t planeExitRays = 0;   // of rays, answered by a solid's facet planes (PlaneExit)
     uint64_t nanPhotons = 0;      // photons dropped for a non-finite power (should stay 0)
     uint64_t spectralPhotons = 0; // traced photons that committed to wavelengths
     double seconds = 0;

@@ -3,6 +3,7 @@
 
 #include "engine/lights/studio.h"
 #include "engine/scene/convex_solid.h"
+#include "engine/scene/plane_exit.h"
 
 #include "core/stats.h"
 
@@ -68,6 +69,7 @@ struct GeomInfo {
     std::vector<std::array<uint32_t, 3>> ownTriangles;
     std::vector<uint32_t> ownFacets;
     Bounds3f bounds;
+    size_t vertexCount = 0, triangleCount = 0;
     bool closed = false; // every edge shared by exactly two triangles
     bool planar = false; // every vertex on one plane (planarOf)
     ClosedSolid solid;   // closed meshes only
@@ -108,8 +110,67 @@ ClosedSolid closedSolidOf(const GeomInfo& g, size_t nv, size_t nt) {
 
 struct alignas(64) RayCounter {
     std::atomic<uint64_t> n{0};
-    std::atomic<uint64_t> retries{0}; // rays cast again by the vertex check of intersect()
+    std::atomic<uint64_t> retries{0};    // rays cast again by the vertex check of intersect()
+    std::atomic<uint64_t> planeExits{0}; // rays intersect() answered by a PlaneExit
 };
+
+// The most planes a PlaneExit tests: at about two cycles a plane, past this Embree's traversal
+// of the same solid is cheaper.
+constexpr size_t kMaxExitPlanes = 128;
+
+// Whether b stays out of convex solid a's interior, shown by a separating plane: one of a's facet
+// planes with all of b in front, b's own plane (flat b) or one of its facet planes (convex b)
+// with all of a on one side, or an axis between the boxes. Touching counts as out, within the
+// solids' float tolerance: a stone may rest on its floor.
+bool staysOut(const GeomInfo& a, const GeomInfo& b) {
+    for (int k = 0; k < 3; ++k)
+        if (a.bounds.hi[k] < b.bounds.lo[k] || b.bounds.hi[k] < a.bounds.lo[k]) return true;
+    const ConvexSolid& sa = a.solid.solid;
+    const float tol = sa.tolerance;
+    auto allInFront = [&](const Vec3f& n, float off, const GeomInfo& g, float sign) {
+        for (size_t v = 0; v < g.vertexCount; ++v)
+            if (sign * (dot(n, g.positions[v]) - off) < -tol) return false;
+        return true;
+    };
+    for (size_t i = 0; i < sa.planes(); ++i)
+        if (allInFront(sa.normals[i], sa.offsets[i], b, 1)) return true;
+    if (b.planar && b.triangleCount > 0) {
+        for (size_t t = 0; t < b.triangleCount; ++t) {
+            if (!(lengthSquared(b.normals[t]) > 0.5f)) continue; // degenerate triangle
+            const float off = dot(b.normals[t], b.positions[b.triangles[t][0]]);
+            return allInFront(b.normals[t], off, a, 1) || allInFront(b.normals[t], off, a, -1);
+        }
+    }
+    if (b.closed && b.solid.solid.convex) {
+        const ConvexSolid& sb = b.solid.solid;
+        for (size_t i = 0; i < sb.planes(); ++i)
+            if (allInFront(sb.normals[i], sb.offsets[i], a, 1)) return true;
+    }
+    return false;
+}
+
+// The PlaneExit of geometry a, when its facet planes alone can answer rays from inside: a convex
+// solid the plane test resolves, with one facet id per plane, few enough planes, and no other
+// geometry inside.
+bool planeExitOf(const std::vector<GeomInfo>& geoms, size_t a, PlaneExit& out) {
+    const GeomInfo& g = geoms[a];
+    const ConvexSolid& s = g.solid.solid;
+    if (!g.closed || !g.solid.planesDecide || s.planes() > kMaxExitPlanes) return false;
+    std::vector<PlaneExit::Plane> planes(s.planes());
+    std::vector<bool> seen(s.planes(), false);
+    for (size_t t = 0; t < g.triangleCount; ++t) {
+        const uint32_t p = s.planeOfTriangle[t];
+        const uint32_t facet = g.facetOffset + (g.facetIds ? g.facetIds[t] : uint32_t(t));
+        if (seen[p] && planes[p].facet != facet) return false; // two facets on one plane
+        if (!seen[p]) planes[p] = {s.normals[p], s.offsets[p], facet, 0.0f};
+        planes[p].errScale = std::max(planes[p].errScale, g.errScale[t]);
+        seen[p] = true;
+    }
+    for (size_t b = 0; b < geoms.size(); ++b)
+        if (b != a && !staysOut(g, geoms[b])) return false;
+    out = PlaneExit(g.bounds, std::move(planes), g.solid.outsideAbove, g.object, g.material);
+    return true;
+}
 
 } // namespace
 
@@ -119,6 +180,8 @@ struct Scene::Impl {
     std::vector<GeomInfo> geoms; // indexed by geomID
     // The closed meshes only (into geoms): the miss check of intersect() walks just these.
     std::vector<const ClosedSolid*> closedSolids;
+    // Convex solids no other geometry enters: intersect() answers rays from inside by planes.
+    std::vector<PlaneExit> planeExits;
     std::vector<RayCounter> counters;
     ~Impl() {
         if (scene) rtcReleaseScene(scene);
@@ -156,6 +219,8 @@ static void addTriangles(RTCDevice device, RTCScene scene, GeomInfo& g, size_t n
     if (id != expectedId) throw std::runtime_error("embree: unexpected geometry id");
     g.normals.resize(nt);
     g.errScale.resize(nt);
+    g.vertexCount = nv;
+    g.triangleCount = nt;
     for (size_t i = 0; i < nv; ++i) g.bounds.expand(g.positions[i]);
     {
         std::vector<uint64_t> edges;
@@ -311,6 +376,10 @@ Scene::Scene(const SceneDesc& desc, const SpectralContext& spectral)
     m_facetCount = facetOffset;
     for (const GeomInfo& g : im.geoms)
         if (g.closed) im.closedSolids.push_back(&g.solid); // geoms is complete: stable
+    for (size_t a = 0; a < im.geoms.size(); ++a) {
+        PlaneExit e;
+        if (planeExitOf(im.geoms, a, e)) im.planeExits.push_back(std::move(e));
+    }
     // Disabled environment light with no power stays in the list but never gets sampled.
     m_lightSampler = LightSampler(m_lights);
     rtcCommitScene(im.scene);
@@ -357,6 +426,12 @@ inline bool castRay(RTCScene scene, const Ray& ray, const Vec3f& d, RTCRayHit& r
 bool Scene::intersect(const Ray& ray, Hit& hit) const {
     const Impl& im = *m_impl;
     im.count();
+    for (const PlaneExit& e : im.planeExits) {
+        const PlaneExit::Answer a = e.exit(ray, hit);
+        if (a == PlaneExit::kNotInside) continue;
+        im.slot().planeExits.fetch_add(1, std::memory_order_relaxed);
+        return a == PlaneExit::kHit;
+    }
     RTCRayHit rh;
     bool found = castRay(im.scene, ray, ray.d, rh);
     // Embree's robust mode is watertight across edges, but a ray exactly through a shared vertex
@@ -406,7 +481,6 @@ bool Scene::intersect(const Ray& ray, Hit& hit) const {
     hit.ng = g.normals[prim];
     hit.frontFace = dot(ray.d, hit.ng) < 0;
     hit.object = g.object;
-    hit.prim = prim;
     hit.facet = g.facetOffset + (g.facetIds ? g.facetIds[prim] : prim);
     hit.light = g.light;
     hit.material = g.material;
@@ -477,6 +551,12 @@ const ConvexSolid* Scene::convexSolid(size_t objectIndex) const {
     return g.closed && g.solid.solid.convex ? &g.solid.solid : nullptr;
 }
 
+uint64_t Scene::planeExitCount() const {
+    uint64_t n = 0;
+    for (auto& c : m_impl->counters) n += c.planeExits.load(std::memory_order_relaxed);
+    return n;
+}
+
 uint64_t Scene::retryCount() const {
     uint64_t n = 0;
     for (auto& c : m_impl->counters) n += c.retries.load(std::memory_order_relaxed);
@@ -487,6 +567,7 @@ void Scene::resetRayCount() {
     for (auto& c : m_impl->counters) {
         c.n.store(0, std::memory_order_relaxed);
         c.retries.store(0, std::memory_order_relaxed);
+        c.planeExits.store(0, std::memory_order_relaxed);
     }
 }
 

@@ -79,6 +79,9 @@ public:
     // like a slip through a vertex (not in rayCount): a miss from inside a closed mesh (its
     // facet planes decide for a convex one, its box otherwise) or a back face hit from outside.
     uint64_t retryCount() const;
+    // Of rayCount, rays intersect() answered from a convex solid's facet planes instead of
+    // Embree: rays from inside a solid no other geometry enters (engine/scene/plane_exit.h).
+    uint64_t planeExitCount() const;
     // Object i's mesh as a convex solid (its facet planes), or null: not closed, not convex, or
     // too many triangles to test (engine/scene/convex_solid.h).
     const ConvexSolid* convexSolid(size_t objectIndex) const;

@@ -121,7 +121,7 @@ TEST(Scene, SpawnedRaysNeitherSelfHitNorTunnel) {
         Hit h2;
         ASSERT_TRUE(scene.intersect(spawnRay(h, dir), h2)) << "tunnelled at scale " << scale;
         EXPECT_FALSE(h2.frontFace);
-        EXPECT_NE(h2.prim, h.prim);
+        EXPECT_LT(dot(h2.ng, h.ng), 0.0f); // the opposite face
         EXPECT_NEAR(h2.p.y, off.y - 0.0005f * scale, 1e-4f * scale);
         // Reflect off the bottom from inside: must hit the top from inside.
         Vec3f r = reflect(-dir, h2.ng);

@@ -1,0 +1,60 @@
+// Where a ray from inside a convex solid leaves it, from the solid's facet planes alone: the
+// nearest plane ahead. When no other geometry enters the solid, that is the ray's first hit, so
+// Embree need not be asked. Most rays of a gem scene run inside the stone (the diamond test: the
+// bounces between its facets), and the plane pass costs a fraction of a traversal. It cannot slip
+// through a vertex either: some plane is always ahead of a ray inside a bounded solid.
+#pragma once
+
+#include "core/math.h"
+#include "core/ray.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace gpm {
+
+struct Material;
+
+class PlaneExit {
+public:
+    // One facet plane: outward unit normal n (as its triangles wind), dot(n, x) = offset.
+    struct Plane {
+        Vec3f n;
+        float offset = 0;
+        uint32_t facet = 0; // global facet id of every triangle on the plane
+        float errScale = 0; // max |coordinate| of those triangles' vertices
+    };
+
+    PlaneExit() = default;
+    // `clearance`: origins at least this far behind every plane count as inside; closer ones
+    // are left to Embree, whose answer on the surface is as good as any.
+    PlaneExit(const Bounds3f& bounds, std::vector<Plane> planes, float clearance, uint32_t object,
+              const Material* material);
+
+    enum Answer { kNotInside, kMiss, kHit };
+    // kHit with every Hit field filled, or kMiss when the exit lies outside [tmin, tmax], for a
+    // ray whose origin is inside; kNotInside otherwise (Embree decides).
+    Answer exit(const Ray& ray, Hit& hit) const {
+        const Vec3f& o = ray.o;
+        if (!(o.x > m_bounds.lo.x && o.y > m_bounds.lo.y && o.z > m_bounds.lo.z &&
+              o.x < m_bounds.hi.x && o.y < m_bounds.hi.y && o.z < m_bounds.hi.z))
+            return kNotInside;
+        return exitInside(ray, hit);
+    }
+
+    size_t planes() const { return m_planes.size(); }
+
+private:
+    Answer exitInside(const Ray& ray, Hit& hit) const;
+
+    Bounds3f m_bounds;
+    std::vector<Plane> m_planes;
+    // The planes again as structure of arrays, padded to a multiple of four with planes that
+    // are never ahead and always far behind (n = 0, offset huge).
+    std::vector<float> m_nx, m_ny, m_nz, m_offset;
+    float m_clearance = 0;
+    uint32_t m_object = 0;
+    const Material* m_material = nullptr;
+};
+
+} // namespace gpm
