@@ -6,7 +6,9 @@
 //   - Replay/<kind>: the rays of every k-th photon, recorded, cast again on a bare Embree scene
 //     (benchmarks/bare_embree.h) with rtcIntersect1 in trace order, and in wavefront order
 //     (segment k of a batch of photons before segment k+1, the order a batched tracer would
-//     cast them) by rtcIntersect1, rtcIntersect4/8/16 packets and rtcIntersect1M streams.
+//     cast them) by rtcIntersect1, rtcIntersect4/8/16 packets and rtcIntersect1M streams;
+//     and in trace order through gpm::Scene::intersect (the facet planes where they answer,
+//     Embree otherwise, hit reconstruction), the pass's own ray casting without its shading.
 // ratio_to_bare = photon pass rate / rtcIntersect1 trace-order rate (the 85 % target).
 // Run: build/benchmarks/ray_batch_bench [--benchmark_filter=Brilliant]
 #include "benchmarks/bare_embree.h"
@@ -107,7 +109,7 @@ Recorded& recorded(const std::string& name) {
     return r;
 }
 
-enum Kind { kOneTraceOrder, kOneWavefront, kPacket4, kPacket8, kPacket16, kStream };
+enum Kind { kOneTraceOrder, kOneWavefront, kPacket4, kPacket8, kPacket16, kStream, kScene };
 
 template <int N, typename PacketT, typename Fn>
 uint64_t castPackets(RTCScene rs, const Ray* rays, size_t n, Fn intersect) {
@@ -134,8 +136,17 @@ uint64_t castPackets(RTCScene rs, const Ray* rays, size_t n, Fn intersect) {
     return hits;
 }
 
-uint64_t castRange(Kind kind, RTCScene rs, const Ray* rays, size_t n, size_t streamSize) {
+uint64_t castRange(Kind kind, const Recorded& r, const Ray* rays, size_t n, size_t streamSize) {
+    RTCScene rs = r.bare->get();
     switch (kind) {
+    case kScene: {
+        uint64_t hits = 0;
+        for (size_t i = 0; i < n; ++i) {
+            Hit h;
+            hits += r.scene->intersect(rays[i], h);
+        }
+        return hits;
+    }
     case kPacket4:
         return castPackets<4, RTCRayHit4>(rs, rays, n, [](auto... a) { rtcIntersect4(a...); });
     case kPacket8:
@@ -173,7 +184,8 @@ uint64_t castRange(Kind kind, RTCScene rs, const Ray* rays, size_t n, size_t str
 
 // Rays per CPU second of one replay (best of three), over both cores as the photon pass runs.
 double replayRate(const Recorded& r, Kind kind, size_t streamSize, uint64_t& hitsOut) {
-    const std::vector<Ray>& rays = kind == kOneTraceOrder ? r.traceOrder : r.wavefront;
+    const std::vector<Ray>& rays =
+        kind == kOneWavefront || (kind >= kPacket4 && kind <= kStream) ? r.wavefront : r.traceOrder;
     const size_t grain = 16384; // a multiple of every packet and stream size
     double best = 0;
     for (int k = 0; k < 3; ++k) {
@@ -183,8 +195,7 @@ double replayRate(const Recorded& r, Kind kind, size_t streamSize, uint64_t& hit
                           [&](const auto& range) {
                               for (size_t b = range.begin(); b != range.end(); ++b) {
                                   size_t lo = b * grain, hi = std::min(rays.size(), lo + grain);
-                                  hits += castRange(kind, r.bare->get(), rays.data() + lo, hi - lo,
-                                                    streamSize);
+                                  hits += castRange(kind, r, rays.data() + lo, hi - lo, streamSize);
                               }
                           });
         best = std::max(best, double(rays.size()) / (cpuSeconds() - c0));
@@ -229,7 +240,8 @@ int main(int argc, char** argv) {
                                                   {"4", kPacket4},
                                                   {"8", kPacket8},
                                                   {"16", kPacket16},
-                                                  {"1M", kStream}};
+                                                  {"1M", kStream},
+                                                  {"scene_intersect", kScene}};
     for (auto [label, file] : scenes) {
         std::string scene = file;
         benchmark::RegisterBenchmark((std::string("BM_PhotonPass/") + label).c_str(),

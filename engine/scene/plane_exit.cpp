@@ -2,6 +2,7 @@
 #include "engine/scene/plane_exit.h"
 
 #include <algorithm>
+#include <stdexcept>
 #include <utility>
 
 #if defined(__SSE2__)
@@ -14,7 +15,8 @@ PlaneExit::PlaneExit(const Bounds3f& bounds, std::vector<Plane> planes, float cl
                      uint32_t object, const Material* material)
     : m_bounds(bounds), m_planes(std::move(planes)), m_clearance(clearance), m_object(object),
       m_material(material) {
-    const size_t padded = (m_planes.size() + 3) / 4 * 4;
+    if (m_planes.size() > kMaxPlanes) throw std::invalid_argument("PlaneExit: too many planes");
+    const size_t padded = (m_planes.size() + 3) / 4 * 4; // at most kMaxPadded
     m_nx.assign(padded, 0.0f);
     m_ny.assign(padded, 0.0f);
     m_nz.assign(padded, 0.0f);
@@ -27,64 +29,81 @@ PlaneExit::PlaneExit(const Bounds3f& bounds, std::vector<Plane> planes, float cl
     }
 }
 
+namespace {
+
+// What a plane pass finds: how far the origin is behind the nearest plane, and the nearest plane
+// ahead and its t (UINT32_MAX and infinity when none is ahead).
+struct PassMinima {
+    float behind, t;
+    uint32_t plane;
+};
+
+// Per plane: how far o is behind it, and for the planes d runs towards, the t of meeting it. The
+// nearest plane ahead is the exit; ties go to the lowest index, as a scalar loop with < picks.
+#if defined(__SSE2__)
+// Two passes: the t's and both minima (no dependency from block to block but the minima, which
+// are exact in any order), then the first plane at the minimum.
+PassMinima planePass(const float* nx, const float* ny, const float* nz, const float* off, size_t n,
+                     const Vec3f& o, const Vec3f& d) {
+    alignas(16) float ts[PlaneExit::kMaxPadded];
+    const __m128 ox = _mm_set1_ps(o.x), oy = _mm_set1_ps(o.y), oz = _mm_set1_ps(o.z);
+    const __m128 dx = _mm_set1_ps(d.x), dy = _mm_set1_ps(d.y), dz = _mm_set1_ps(d.z);
+    const __m128 inf = _mm_set1_ps(kInfinity), zero = _mm_setzero_ps();
+    __m128 behindMin = inf, tMin = inf;
+    for (size_t i = 0; i < n; i += 4) {
+        const __m128 a = _mm_loadu_ps(nx + i), b = _mm_loadu_ps(ny + i), c = _mm_loadu_ps(nz + i);
+        const __m128 no =
+            _mm_add_ps(_mm_add_ps(_mm_mul_ps(a, ox), _mm_mul_ps(b, oy)), _mm_mul_ps(c, oz));
+        const __m128 dn =
+            _mm_add_ps(_mm_add_ps(_mm_mul_ps(a, dx), _mm_mul_ps(b, dy)), _mm_mul_ps(c, dz));
+        const __m128 behind = _mm_sub_ps(_mm_loadu_ps(off + i), no);
+        behindMin = _mm_min_ps(behindMin, behind);
+        const __m128 ahead = _mm_cmpgt_ps(dn, zero);
+        // Lanes not ahead divide too (by 0 or less) and are masked off: no trap, no branch.
+        const __m128 t =
+            _mm_or_ps(_mm_and_ps(ahead, _mm_div_ps(behind, dn)), _mm_andnot_ps(ahead, inf));
+        tMin = _mm_min_ps(tMin, t);
+        _mm_store_ps(ts + i, t);
+    }
+    alignas(16) float bm[4], tm[4];
+    _mm_store_ps(bm, behindMin);
+    _mm_store_ps(tm, tMin);
+    PassMinima m{std::min(std::min(bm[0], bm[1]), std::min(bm[2], bm[3])),
+                 std::min(std::min(tm[0], tm[1]), std::min(tm[2], tm[3])), UINT32_MAX};
+    if (m.t < kInfinity) {
+        const __m128 target = _mm_set1_ps(m.t);
+        for (size_t i = 0; i < n; i += 4)
+            if (int k = _mm_movemask_ps(_mm_cmpeq_ps(_mm_load_ps(ts + i), target))) {
+                m.plane = uint32_t(i) + uint32_t(__builtin_ctz(unsigned(k)));
+                break;
+            }
+    }
+    return m;
+}
+#else
+PassMinima planePass(const float* nx, const float* ny, const float* nz, const float* off, size_t n,
+                     const Vec3f& o, const Vec3f& d) {
+    PassMinima m{kInfinity, kInfinity, UINT32_MAX};
+    for (size_t i = 0; i < n; ++i) {
+        const float no = nx[i] * o.x + ny[i] * o.y + nz[i] * o.z;
+        const float dn = nx[i] * d.x + ny[i] * d.y + nz[i] * d.z;
+        const float behind = off[i] - no;
+        m.behind = std::min(m.behind, behind);
+        if (dn > 0 && behind / dn < m.t) m.t = behind / dn, m.plane = uint32_t(i);
+    }
+    return m;
+}
+#endif
+
+} // namespace
+
 PlaneExit::Answer PlaneExit::exitInside(const Ray& ray, Hit& hit) const {
     const Vec3f& o = ray.o;
     const Vec3f& d = ray.d;
-    // Per plane: how far o is behind it, and for the planes d runs towards, the t of meeting it.
-    // The nearest such plane is the exit (ties: the lowest index, as a scalar loop with < would
-    // pick).
-    float minBehind, tExit;
-    uint32_t exitPlane;
-#if defined(__SSE2__)
-    {
-        const __m128 ox = _mm_set1_ps(o.x), oy = _mm_set1_ps(o.y), oz = _mm_set1_ps(o.z);
-        const __m128 dx = _mm_set1_ps(d.x), dy = _mm_set1_ps(d.y), dz = _mm_set1_ps(d.z);
-        const __m128 inf = _mm_set1_ps(kInfinity), zero = _mm_setzero_ps();
-        __m128 behindMin = inf, bestT = inf;
-        __m128i bestI = _mm_set1_epi32(-1), index = _mm_setr_epi32(0, 1, 2, 3);
-        const __m128i four = _mm_set1_epi32(4);
-        for (size_t i = 0; i < m_nx.size(); i += 4) {
-            const __m128 nx = _mm_loadu_ps(&m_nx[i]), ny = _mm_loadu_ps(&m_ny[i]),
-                         nz = _mm_loadu_ps(&m_nz[i]);
-            const __m128 no =
-                _mm_add_ps(_mm_add_ps(_mm_mul_ps(nx, ox), _mm_mul_ps(ny, oy)), _mm_mul_ps(nz, oz));
-            const __m128 dn =
-                _mm_add_ps(_mm_add_ps(_mm_mul_ps(nx, dx), _mm_mul_ps(ny, dy)), _mm_mul_ps(nz, dz));
-            const __m128 behind = _mm_sub_ps(_mm_loadu_ps(&m_offset[i]), no);
-            behindMin = _mm_min_ps(behindMin, behind);
-            const __m128 ahead = _mm_cmpgt_ps(dn, zero);
-            // Lanes not ahead divide too (by 0 or less) and are masked off: no trap, no branch.
-            const __m128 t =
-                _mm_or_ps(_mm_and_ps(ahead, _mm_div_ps(behind, dn)), _mm_andnot_ps(ahead, inf));
-            const __m128 better = _mm_cmplt_ps(t, bestT);
-            bestT = _mm_or_ps(_mm_and_ps(better, t), _mm_andnot_ps(better, bestT));
-            const __m128i b = _mm_castps_si128(better);
-            bestI = _mm_or_si128(_mm_and_si128(b, index), _mm_andnot_si128(b, bestI));
-            index = _mm_add_epi32(index, four);
-        }
-        alignas(16) float ts[4], mins[4];
-        alignas(16) int32_t is[4];
-        _mm_store_ps(ts, bestT);
-        _mm_store_ps(mins, behindMin);
-        _mm_store_si128(reinterpret_cast<__m128i*>(is), bestI);
-        minBehind = std::min(std::min(mins[0], mins[1]), std::min(mins[2], mins[3]));
-        tExit = kInfinity;
-        int32_t best = -1;
-        for (int k = 0; k < 4; ++k)
-            if (is[k] >= 0 && (ts[k] < tExit || (ts[k] == tExit && is[k] < best)))
-                tExit = ts[k], best = is[k];
-        exitPlane = uint32_t(best);
-    }
-#else
-    minBehind = kInfinity, tExit = kInfinity, exitPlane = UINT32_MAX;
-    for (size_t i = 0; i < m_nx.size(); ++i) {
-        const float no = m_nx[i] * o.x + m_ny[i] * o.y + m_nz[i] * o.z;
-        const float dn = m_nx[i] * d.x + m_ny[i] * d.y + m_nz[i] * d.z;
-        const float behind = m_offset[i] - no;
-        minBehind = std::min(minBehind, behind);
-        if (dn > 0 && behind / dn < tExit) tExit = behind / dn, exitPlane = uint32_t(i);
-    }
-#endif
+    const PassMinima m =
+        planePass(m_nx.data(), m_ny.data(), m_nz.data(), m_offset.data(), m_nx.size(), o, d);
+    const float minBehind = m.behind, tExit = m.t;
+    const uint32_t exitPlane = m.plane;
     if (!(minBehind >= m_clearance) || exitPlane >= m_planes.size()) return kNotInside;
     if (!(tExit >= ray.tmin && tExit <= ray.tmax)) return kMiss;
     const Plane& pl = m_planes[exitPlane];

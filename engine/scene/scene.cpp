@@ -114,10 +114,6 @@ struct alignas(64) RayCounter {
     std::atomic<uint64_t> planeExits{0}; // rays intersect() answered by a PlaneExit
 };
 
-// The most planes a PlaneExit tests: at about two cycles a plane, past this Embree's traversal
-// of the same solid is cheaper.
-constexpr size_t kMaxExitPlanes = 128;
-
 // Whether b stays out of convex solid a's interior, shown by a separating plane: one of a's facet
 // planes with all of b in front, b's own plane (flat b) or one of its facet planes (convex b)
 // with all of a on one side, or an axis between the boxes. Touching counts as out, within the
@@ -155,7 +151,7 @@ bool staysOut(const GeomInfo& a, const GeomInfo& b) {
 bool planeExitOf(const std::vector<GeomInfo>& geoms, size_t a, PlaneExit& out) {
     const GeomInfo& g = geoms[a];
     const ConvexSolid& s = g.solid.solid;
-    if (!g.closed || !g.solid.planesDecide || s.planes() > kMaxExitPlanes) return false;
+    if (!g.closed || !g.solid.planesDecide || s.planes() > PlaneExit::kMaxPlanes) return false;
     std::vector<PlaneExit::Plane> planes(s.planes());
     std::vector<bool> seen(s.planes(), false);
     for (size_t t = 0; t < g.triangleCount; ++t) {
