@@ -108,10 +108,12 @@ ClosedSolid closedSolidOf(const GeomInfo& g, size_t nv, size_t nt) {
     return s;
 }
 
+// Each ray adds one to exactly one of n and planeExits: one locked add per ray, the dearest
+// instruction of a plane-answered ray.
 struct alignas(64) RayCounter {
-    std::atomic<uint64_t> n{0};
+    std::atomic<uint64_t> n{0};          // rays cast through Embree
     std::atomic<uint64_t> retries{0};    // rays cast again by the vertex check of intersect()
-    std::atomic<uint64_t> planeExits{0}; // rays intersect() answered by a PlaneExit
+    std::atomic<uint64_t> planeExits{0}; // rays intersect() answered by a PlaneExit instead
 };
 
 // Whether b stays out of convex solid a's interior, shown by a separating plane: one of a's facet
@@ -421,13 +423,13 @@ inline bool castRay(RTCScene scene, const Ray& ray, const Vec3f& d, RTCRayHit& r
 
 bool Scene::intersect(const Ray& ray, Hit& hit) const {
     const Impl& im = *m_impl;
-    im.count();
     for (const PlaneExit& e : im.planeExits) {
         const PlaneExit::Answer a = e.exit(ray, hit);
         if (a == PlaneExit::kNotInside) continue;
         im.slot().planeExits.fetch_add(1, std::memory_order_relaxed);
         return a == PlaneExit::kHit;
     }
+    im.count();
     RTCRayHit rh;
     bool found = castRay(im.scene, ray, ray.d, rh);
     // Embree's robust mode is watertight across edges, but a ray exactly through a shared vertex
@@ -529,7 +531,8 @@ bool Scene::hasDeltaLight() const {
 
 uint64_t Scene::rayCount() const {
     uint64_t n = 0;
-    for (auto& c : m_impl->counters) n += c.n.load(std::memory_order_relaxed);
+    for (auto& c : m_impl->counters)
+        n += c.n.load(std::memory_order_relaxed) + c.planeExits.load(std::memory_order_relaxed);
     return n;
 }
 
