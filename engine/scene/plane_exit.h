@@ -13,7 +13,7 @@
 
 namespace gpm {
 
-struct Material;
+class Material;
 
 class PlaneExit {
 public:
