@@ -94,13 +94,16 @@ TEST(Dashboard, LiveViewShowsARunningJobsPreviewChangingAndItsPassesRising) {
     gpm::test::ServerProcess srv((dir.path / "data").string(), {"--workers", "2"});
     int port = srv.start();
     ASSERT_GT(port, 0) << srv.log();
-    const std::string scene = gpm::test::ptBoxScene(64, 48, 16, "watched");
+    // Long enough to be watched: the coordinator writes the preview at most twice a second
+    // (kShardPreviewSeconds), and at 64×48 the whole job could end within that, so every fetch
+    // saw the final image. The page's budget leaves room for the job on a loaded machine.
+    const std::string scene = gpm::test::ptBoxScene(128, 96, 16, "watched");
     std::string text = scene;
     const std::string key = "max_depth: 6}";
     text.replace(text.find(key), key.size(), "max_depth: 6, passes: 16, shard_passes: 1}");
     std::string url =
         "http://127.0.0.1:" + std::to_string(port) + "/#scene=" + urlEncode(text) + "&submit=1";
-    int rc = std::system(chromiumCommand(chromium, dir.path, url, 30000).c_str());
+    int rc = std::system(chromiumCommand(chromium, dir.path, url, 60000).c_str());
     std::string html = gpm::test::readAll(dir.path / "dom.html");
     ASSERT_EQ(rc, 0) << gpm::test::readAll(dir.path / "chromium.log");
     httplib::Client c("127.0.0.1", port);
