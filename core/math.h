@@ -168,6 +168,10 @@ struct Bounds3f {
         hi = vmax(hi, p);
     }
     bool empty() const { return lo.x > hi.x; }
+    // Strictly inside (false on the faces, and for NaN).
+    bool containsStrictly(const Vec3f& p) const {
+        return p.x > lo.x && p.y > lo.y && p.z > lo.z && p.x < hi.x && p.y < hi.y && p.z < hi.z;
+    }
     Vec3f center() const { return (lo + hi) * 0.5f; }
     Vec3f diagonal() const { return hi - lo; }
 };

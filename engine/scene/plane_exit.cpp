@@ -1,6 +1,8 @@
 // The nearest facet plane ahead of a ray inside a convex solid, four planes at a time.
 #include "engine/scene/plane_exit.h"
 
+#include "engine/scene/convex_solid.h"
+
 #include <algorithm>
 #include <stdexcept>
 #include <utility>
@@ -11,21 +13,22 @@
 
 namespace gpm {
 
-PlaneExit::PlaneExit(const Bounds3f& bounds, std::vector<Plane> planes, float clearance,
-                     uint32_t object, const Material* material)
-    : m_bounds(bounds), m_planes(std::move(planes)), m_clearance(clearance), m_object(object),
+PlaneExit::PlaneExit(const ConvexSolid& solid, const Bounds3f& bounds, std::vector<Facet> facets,
+                     float clearance, uint32_t object, const Material* material)
+    : m_bounds(bounds), m_facets(std::move(facets)), m_clearance(clearance), m_object(object),
       m_material(material) {
-    if (m_planes.size() > kMaxPlanes) throw std::invalid_argument("PlaneExit: too many planes");
-    const size_t padded = (m_planes.size() + 3) / 4 * 4; // at most kMaxPadded
+    if (m_facets.size() != solid.planes() || m_facets.size() > kMaxPlanes)
+        throw std::invalid_argument("PlaneExit: one facet per plane, at most kMaxPlanes");
+    const size_t padded = (m_facets.size() + 3) / 4 * 4; // at most kMaxPadded
     m_nx.assign(padded, 0.0f);
     m_ny.assign(padded, 0.0f);
     m_nz.assign(padded, 0.0f);
     m_offset.assign(padded, 1e30f); // behind by far more than any clearance, never ahead
-    for (size_t i = 0; i < m_planes.size(); ++i) {
-        m_nx[i] = m_planes[i].n.x;
-        m_ny[i] = m_planes[i].n.y;
-        m_nz[i] = m_planes[i].n.z;
-        m_offset[i] = m_planes[i].offset;
+    for (size_t i = 0; i < m_facets.size(); ++i) {
+        m_nx[i] = solid.normals[i].x;
+        m_ny[i] = solid.normals[i].y;
+        m_nz[i] = solid.normals[i].z;
+        m_offset[i] = solid.offsets[i];
     }
 }
 
@@ -104,12 +107,12 @@ PlaneExit::Answer PlaneExit::exitInside(const Ray& ray, Hit& hit) const {
         planePass(m_nx.data(), m_ny.data(), m_nz.data(), m_offset.data(), m_nx.size(), o, d);
     const float minBehind = m.behind, tExit = m.t;
     const uint32_t exitPlane = m.plane;
-    if (!(minBehind >= m_clearance) || exitPlane >= m_planes.size()) return kNotInside;
+    if (!(minBehind >= m_clearance) || exitPlane >= m_facets.size()) return kNotInside;
     if (!(tExit >= ray.tmin && tExit <= ray.tmax)) return kMiss;
-    const Plane& pl = m_planes[exitPlane];
+    const Facet& pl = m_facets[exitPlane];
     hit.t = tExit;
     hit.p = o + d * tExit;
-    hit.ng = pl.n;
+    hit.ng = Vec3f(m_nx[exitPlane], m_ny[exitPlane], m_nz[exitPlane]);
     hit.frontFace = false; // dot(d, n) > 0: the ray leaves through the plane
     hit.object = m_object;
     hit.facet = pl.facet;

@@ -14,35 +14,32 @@
 namespace gpm {
 
 class Material;
+struct ConvexSolid;
 
 class PlaneExit {
 public:
-    // One facet plane: outward unit normal n (as its triangles wind), dot(n, x) = offset.
-    struct Plane {
-        Vec3f n;
-        float offset = 0;
+    // What a hit on plane i of the solid reports besides the plane.
+    struct Facet {
         uint32_t facet = 0; // global facet id of every triangle on the plane
         float errScale = 0; // max |coordinate| of those triangles' vertices
     };
 
     PlaneExit() = default;
-    // `clearance`: origins at least this far behind every plane count as inside; closer ones
-    // are left to Embree, whose answer on the surface is as good as any.
-    PlaneExit(const Bounds3f& bounds, std::vector<Plane> planes, float clearance, uint32_t object,
-              const Material* material);
+    // The planes of `solid`, one Facet each. `clearance`: origins at least this far behind
+    // every plane count as inside; closer ones are left to Embree, whose answer on the surface
+    // is as good as any.
+    PlaneExit(const ConvexSolid& solid, const Bounds3f& bounds, std::vector<Facet> facets,
+              float clearance, uint32_t object, const Material* material);
 
     enum Answer { kNotInside, kMiss, kHit };
     // kHit with every Hit field filled, or kMiss when the exit lies outside [tmin, tmax], for a
     // ray whose origin is inside; kNotInside otherwise (Embree decides).
     Answer exit(const Ray& ray, Hit& hit) const {
-        const Vec3f& o = ray.o;
-        if (!(o.x > m_bounds.lo.x && o.y > m_bounds.lo.y && o.z > m_bounds.lo.z &&
-              o.x < m_bounds.hi.x && o.y < m_bounds.hi.y && o.z < m_bounds.hi.z))
-            return kNotInside;
+        if (!m_bounds.containsStrictly(ray.o)) return kNotInside;
         return exitInside(ray, hit);
     }
 
-    size_t planes() const { return m_planes.size(); }
+    size_t planes() const { return m_facets.size(); }
     // The most planes a PlaneExit takes. The pass costs about 1 ns a plane here (some 50 ns for
     // a brilliant's 58, where Embree's traversal takes about 175 ns): past this, little gained.
     static constexpr size_t kMaxPlanes = 128;
@@ -52,8 +49,8 @@ private:
     Answer exitInside(const Ray& ray, Hit& hit) const;
 
     Bounds3f m_bounds;
-    std::vector<Plane> m_planes;
-    // The planes again as structure of arrays, padded to a multiple of four with planes that
+    std::vector<Facet> m_facets;
+    // The solid's planes as structure of arrays, padded to a multiple of four with planes that
     // are never ahead and always far behind (n = 0, offset huge).
     std::vector<float> m_nx, m_ny, m_nz, m_offset;
     float m_clearance = 0;

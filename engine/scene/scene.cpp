@@ -25,12 +25,6 @@ void embreeError(void*, RTCError code, const char* str) {
     spdlog::error("embree error {}: {}", int(code), str ? str : "");
 }
 
-// Strictly inside the box.
-inline bool inside(const Bounds3f& b, const Vec3f& p) {
-    return p.x > b.lo.x && p.y > b.lo.y && p.z > b.lo.z && p.x < b.hi.x && p.y < b.hi.y &&
-           p.z < b.hi.z;
-}
-
 // A closed mesh as the miss check of intersect() sees it. A miss from inside the solid is a ray
 // that slipped through a vertex; a miss from outside is ordinary. For a convex solid (every
 // gem cut here) the planes of its facets decide which, exactly and cheaply; otherwise the box
@@ -45,7 +39,7 @@ struct ClosedSolid {
     float outsideAbove = 0;
 
     bool contains(const Vec3f& o) const {
-        if (!inside(bounds, o)) return false;
+        if (!bounds.containsStrictly(o)) return false;
         if (!planesDecide) return true;
         for (size_t i = 0; i < solid.planes(); ++i)
             if (solid.distance(i, o) > outsideAbove) return false;
@@ -71,14 +65,16 @@ struct GeomInfo {
     Bounds3f bounds;
     size_t vertexCount = 0, triangleCount = 0;
     bool closed = false; // every edge shared by exactly two triangles
-    bool planar = false; // every vertex on one plane (planarOf)
-    ClosedSolid solid;   // closed meshes only
+    bool planar = false; // every vertex on one plane (planarOf): dot(planeN, x) = planeOffset
+    Vec3f planeN;
+    float planeOffset = 0;
+    ClosedSolid solid; // closed meshes only
 };
 
 // Whether every vertex lies on the plane of the first proper triangle, within 1e-6 of the
 // coordinate scale: a tenth of a spawned ray's clearance (offsetRayOrigin, 1e-5), so a ray
-// spawned off one side of such a mesh moves away from all of it.
-bool planarOf(const GeomInfo& g, size_t nv, size_t nt) {
+// spawned off one side of such a mesh moves away from all of it. Sets g's plane when so.
+bool planarOf(GeomInfo& g, size_t nv, size_t nt) {
     const float scale = maxComponent(vmax(vabs(g.bounds.lo), vabs(g.bounds.hi)));
     for (size_t t = 0; t < nt; ++t) {
         const Vec3f& a = g.positions[g.triangles[t][0]];
@@ -88,6 +84,7 @@ bool planarOf(const GeomInfo& g, size_t nv, size_t nt) {
         n = n / len;
         for (size_t i = 0; i < nv; ++i)
             if (!(std::abs(dot(n, g.positions[i] - a)) <= 1e-6f * scale)) return false;
+        g.planeN = n, g.planeOffset = dot(n, a);
         return true;
     }
     return false;
@@ -132,13 +129,9 @@ bool staysOut(const GeomInfo& a, const GeomInfo& b) {
     };
     for (size_t i = 0; i < sa.planes(); ++i)
         if (allInFront(sa.normals[i], sa.offsets[i], b, 1)) return true;
-    if (b.planar && b.triangleCount > 0) {
-        for (size_t t = 0; t < b.triangleCount; ++t) {
-            if (!(lengthSquared(b.normals[t]) > 0.5f)) continue; // degenerate triangle
-            const float off = dot(b.normals[t], b.positions[b.triangles[t][0]]);
-            return allInFront(b.normals[t], off, a, 1) || allInFront(b.normals[t], off, a, -1);
-        }
-    }
+    if (b.planar)
+        return allInFront(b.planeN, b.planeOffset, a, 1) ||
+               allInFront(b.planeN, b.planeOffset, a, -1);
     if (b.closed && b.solid.solid.convex) {
         const ConvexSolid& sb = b.solid.solid;
         for (size_t i = 0; i < sb.planes(); ++i)
@@ -154,19 +147,19 @@ bool planeExitOf(const std::vector<GeomInfo>& geoms, size_t a, PlaneExit& out) {
     const GeomInfo& g = geoms[a];
     const ConvexSolid& s = g.solid.solid;
     if (!g.closed || !g.solid.planesDecide || s.planes() > PlaneExit::kMaxPlanes) return false;
-    std::vector<PlaneExit::Plane> planes(s.planes());
+    std::vector<PlaneExit::Facet> facets(s.planes());
     std::vector<bool> seen(s.planes(), false);
     for (size_t t = 0; t < g.triangleCount; ++t) {
         const uint32_t p = s.planeOfTriangle[t];
         const uint32_t facet = g.facetOffset + (g.facetIds ? g.facetIds[t] : uint32_t(t));
-        if (seen[p] && planes[p].facet != facet) return false; // two facets on one plane
-        if (!seen[p]) planes[p] = {s.normals[p], s.offsets[p], facet, 0.0f};
-        planes[p].errScale = std::max(planes[p].errScale, g.errScale[t]);
+        if (seen[p] && facets[p].facet != facet) return false; // two facets on one plane
+        facets[p].facet = facet;
+        facets[p].errScale = std::max(facets[p].errScale, g.errScale[t]);
         seen[p] = true;
     }
     for (size_t b = 0; b < geoms.size(); ++b)
         if (b != a && !staysOut(g, geoms[b])) return false;
-    out = PlaneExit(g.bounds, std::move(planes), g.solid.outsideAbove, g.object, g.material);
+    out = PlaneExit(s, g.bounds, std::move(facets), g.solid.outsideAbove, g.object, g.material);
     return true;
 }
 
@@ -445,7 +438,7 @@ bool Scene::intersect(const Ray& ray, Hit& hit) const {
             }
     } else {
         const GeomInfo& g = im.geoms[rh.hit.geomID];
-        if (g.closed && !inside(g.bounds, ray.o)) {
+        if (g.closed && !g.bounds.containsStrictly(ray.o)) {
             const Vec3f& n = g.normals[rh.hit.primID];
             suspicious = dot(ray.d, n) > 0;
         }
@@ -459,7 +452,7 @@ bool Scene::intersect(const Ray& ray, Hit& hit) const {
             im.slot().retries.fetch_add(1, std::memory_order_relaxed);
             if (!castRay(im.scene, ray, d, r2)) continue;
             const GeomInfo& g2 = im.geoms[r2.hit.geomID];
-            bool ok = !(g2.closed && !inside(g2.bounds, ray.o) &&
+            bool ok = !(g2.closed && !g2.bounds.containsStrictly(ray.o) &&
                         dot(ray.d, g2.normals[r2.hit.primID]) > 0);
             if (ok || !found) {
                 rh = r2;

@@ -82,13 +82,18 @@ SceneDesc stoneResting() {
 
 // Rays into the stone and on between its facets by reflection, as a photon runs inside; calls
 // f(ray, hit) for every ray from inside.
-template <typename F> int insideRays(const Scene& scene, int paths, F&& f) {
+// `cast` counts the rays cast, those from outside in `first`.
+struct Cast {
+    int first = 0;
+};
+template <typename F> int insideRays(const Scene& scene, int paths, F&& f, Cast* cast = nullptr) {
     Rng rng(11, 0);
     int n = 0;
     for (int i = 0; i < paths; ++i) {
         Vec3f o = sampleUniformSphere(rng.uniform2()) * 2.5f;
         Vec3f target(rng.uniform() - 0.5f, rng.uniform() * 0.6f - 0.2f, rng.uniform() - 0.5f);
         Hit h;
+        if (cast) ++cast->first;
         if (!scene.intersect(Ray{o, normalize(target - o)}, h) || h.object != 1) continue;
         // Into the stone in a uniformly random direction, then up to six mirror bounces.
         Vec3f d = sampleUniformSphere(rng.uniform2());
@@ -115,21 +120,25 @@ TEST(PlaneExit, SameFacetAndDistanceAsBruteForce) {
     scene.resetRayCount();
     int misses = 0, wrongFacet = 0, nearEdge = 0, far = 0;
     double worstDt = 0;
-    int n = insideRays(scene, 3000, [&](const Ray& r, bool found, const Hit& h) {
-        Reference ref = bruteForce(scene, r);
-        if (!found) {
-            ++misses;
-            return;
-        }
-        // On an edge shared by two facets either answer is right.
-        if (ref.edgeDistance < 1e-5) {
-            ++nearEdge;
-            return;
-        }
-        wrongFacet += h.facet != ref.facet;
-        worstDt = std::max(worstDt, std::abs(double(h.t) - ref.t));
-        far += std::abs(double(h.t) - ref.t) > 1e-5;
-    });
+    Cast cast;
+    int n = insideRays(
+        scene, 3000,
+        [&](const Ray& r, bool found, const Hit& h) {
+            Reference ref = bruteForce(scene, r);
+            if (!found) {
+                ++misses;
+                return;
+            }
+            // On an edge shared by two facets either answer is right.
+            if (ref.edgeDistance < 1e-5) {
+                ++nearEdge;
+                return;
+            }
+            wrongFacet += h.facet != ref.facet;
+            worstDt = std::max(worstDt, std::abs(double(h.t) - ref.t));
+            far += std::abs(double(h.t) - ref.t) > 1e-5;
+        },
+        &cast);
     std::printf("%d rays from inside: %llu answered by planes, %d near an edge, worst |dt| %.3g\n",
                 n, (unsigned long long)scene.planeExitCount(), nearEdge, worstDt);
     ASSERT_GT(n, 5000);
@@ -139,6 +148,8 @@ TEST(PlaneExit, SameFacetAndDistanceAsBruteForce) {
     EXPECT_LT(nearEdge, n / 100);
     // The planes answered nearly all of them (the rest start within the clearance of a plane).
     EXPECT_GT(double(scene.planeExitCount()), 0.95 * n) << scene.planeExitCount() << " of " << n;
+    // Each ray counted once in rayCount, whichever answered it.
+    EXPECT_EQ(scene.rayCount(), uint64_t(n + cast.first));
 }
 
 TEST(PlaneExit, OffWhenSomethingIsInsideTheStone) {
