@@ -504,6 +504,21 @@ void GroupGrid::struckGroups(const GroupFilter& filter, const Vec3f& p, const Ve
     GroupFilter::count(counters, tally, visited, out.size());
 }
 
+uint32_t GroupGrid::firstStruck(const GroupFilter& filter, const Vec3f& p, const Vec3f& n) const {
+    uint32_t cell, sub = 0;
+    if (m_cellStart.empty() || !cellOf(p, cell, &sub)) return UINT32_MAX;
+    const uint64_t bit = uint64_t(1) << sub;
+    const float pTol = GroupFilter::queryPlaneTolerance(p);
+    GroupFilter::Tally unused;
+    for (uint32_t e = m_cellStart[cell]; e < m_cellStart[cell + 1]; ++e) {
+        const float in = m_cellInner[e];
+        if (in < 0 && (m_subOut[e] & bit)) continue;
+        const uint32_t gi = m_cellGroups[e];
+        if (filter.acceptsAt(gi, p, n, pTol, unused, in >= 0 || (m_subIn[e] & bit))) return gi;
+    }
+    return UINT32_MAX;
+}
+
 bool GroupGrid::sameAs(const GroupGrid& o) const {
     auto same = [](const auto& a, const auto& b) {
         return a.size() == b.size() &&

@@ -129,6 +129,9 @@ public:
                       std::vector<uint32_t>& out, GroupQueryCounters* counters,
                       float* maxInner = nullptr, uint32_t* innerGroup = nullptr,
                       std::vector<float>* inners = nullptr) const;
+    // The lowest group struckGroups would return, or UINT32_MAX: the lists are ascending, so
+    // the scan stops at the first group that accepts (absorbing a noise photon needs no more).
+    uint32_t firstStruck(const GroupFilter& filter, const Vec3f& p, const Vec3f& n) const;
 
     size_t cells() const { return m_cellStart.empty() ? 0 : m_cellStart.size() - 1; }
     size_t entries() const { return m_cellGroups.size(); }

@@ -118,13 +118,12 @@ void GroupedPhotonMap::absorbNoise(std::span<const Photon> photons, std::span<co
         if (!c.isValid(c.groupOf[i]) && i < normals.size()) noise.push_back(i);
     if (noise.empty()) return;
     std::vector<int64_t> target(noise.size(), -1);
+    // The lowest struck group takes the photon (not counted: build time).
     tbb::parallel_for(tbb::blocked_range<size_t>(0, noise.size(), 256), [&](const auto& r) {
-        std::vector<uint32_t> struck;
         for (size_t k = r.begin(); k != r.end(); ++k) {
-            uint32_t i = noise[k];
-            struck.clear();
-            struckGroups(photons[i].position, normals[i], struck); // not counted: build time
-            if (!struck.empty()) target[k] = struck.front();
+            const uint32_t g =
+                m_grid.firstStruck(m_filter, photons[noise[k]].position, normals[noise[k]]);
+            if (g != UINT32_MAX) target[k] = g;
         }
     });
     std::vector<std::vector<Photon>> extra(m_groups.size());

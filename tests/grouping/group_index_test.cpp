@@ -60,7 +60,23 @@ Coverage expectSameGroups(const GroupFilter& filter, const std::vector<Query>& q
     return cov;
 }
 
+// The grid's first struck group is the scan's lowest.
+void expectFirstStruckIsLowest(const GroupedPhotonMap& map, const std::vector<Query>& queries) {
+    const GroupScan scan;
+    std::vector<uint32_t> want;
+    size_t found = 0;
+    for (size_t q = 0; q < queries.size(); ++q) {
+        const Query& x = queries[q];
+        scan.struckGroups(map.filter(), x.p, x.n, want, nullptr);
+        const uint32_t first = map.grid().firstStruck(map.filter(), x.p, x.n);
+        EXPECT_EQ(first, want.empty() ? UINT32_MAX : want.front()) << "query " << q;
+        found += first != UINT32_MAX;
+    }
+    EXPECT_GT(found, 0u);
+}
+
 Coverage expectIndexesAgree(const GroupedPhotonMap& map, const std::vector<Query>& queries) {
+    if (!map.groups().empty()) expectFirstStruckIsLowest(map, queries);
     return expectSameGroups(map.filter(), queries, map.grid(), map.centreTree());
 }
 
