@@ -107,6 +107,35 @@ struct GridEdgeRuns {
             nearest2[k] = d2 < nearest2[k] ? d2 : nearest2[k];
         }
     }
+    // d2[j] = edge2(i, q) for the edges i of run r (j = i - first edge), returning how many:
+    // two edges at a time in SSE2 with the branches as masks, the same IEEE operations and bits.
+    // Branchless: which clamp an edge takes is data dependent, so edge2's branches mispredict.
+    size_t runDistances2(size_t r, Vec2f q, double* d2) const {
+        const size_t i0 = r * kGridEdgeRun, i1 = std::min(edges.size(), i0 + kGridEdgeRun);
+        const double qx = q.x, qy = q.y;
+        size_t i = i0;
+#if defined(__SSE2__)
+        const __m128d zero = _mm_setzero_pd(), one = _mm_set1_pd(1.0);
+        const __m128d px = _mm_set1_pd(qx), py = _mm_set1_pd(qy);
+        for (; i + 2 <= i1; i += 2) {
+            const Edge &e0 = edges[i], &e1 = edges[i + 1];
+            const __m128d ex = _mm_set_pd(e1.ex, e0.ex), ey = _mm_set_pd(e1.ey, e0.ey);
+            const __m128d ee = _mm_set_pd(e1.ee, e0.ee);
+            const __m128d wx = _mm_sub_pd(px, _mm_set_pd(e1.ax, e0.ax));
+            const __m128d wy = _mm_sub_pd(py, _mm_set_pd(e1.ay, e0.ay));
+            const __m128d num = _mm_add_pd(_mm_mul_pd(wx, ex), _mm_mul_pd(wy, ey));
+            const __m128d low = _mm_or_pd(_mm_cmpngt_pd(ee, zero), _mm_cmple_pd(num, zero));
+            const __m128d high = _mm_andnot_pd(low, _mm_cmpge_pd(num, ee));
+            __m128d t = _mm_andnot_pd(low, _mm_div_pd(num, ee));
+            t = _mm_or_pd(_mm_and_pd(high, one), _mm_andnot_pd(high, t));
+            const __m128d dx = _mm_sub_pd(wx, _mm_mul_pd(t, ex));
+            const __m128d dy = _mm_sub_pd(wy, _mm_mul_pd(t, ey));
+            _mm_storeu_pd(d2 + (i - i0), _mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)));
+        }
+#endif
+        for (; i < i1; ++i) d2[i - i0] = edge2(i, q);
+        return i1 - i0;
+    }
     // The squared distance from q to the outline, and in `near` (ascending) the edges within
     // reach2 of q. A run is skipped only when its box's distance, less a bound far above the
     // double rounding of segmentDistance2 (relative 1e-9, plus 1e-9 of the box's diagonal), still
@@ -117,11 +146,19 @@ struct GridEdgeRuns {
         double best2 = INFINITY;
         const size_t n = loop.size(), runCount = runs();
         auto scan = [&](size_t r, bool record) {
-            for (size_t i = r * kGridEdgeRun; i < std::min(n, (r + 1) * kGridEdgeRun); ++i) {
-                const double d2 =
-                    exhaustive ? segmentDistance2(loop[i], loop[(i + 1) % n], q) : edge2(i, q);
-                best2 = std::min(best2, d2);
-                if (record && d2 <= reach2) near.push_back(uint32_t(i));
+            if (exhaustive) {
+                for (size_t i = r * kGridEdgeRun; i < std::min(n, (r + 1) * kGridEdgeRun); ++i) {
+                    const double d2 = segmentDistance2(loop[i], loop[(i + 1) % n], q);
+                    best2 = std::min(best2, d2);
+                    if (record && d2 <= reach2) near.push_back(uint32_t(i));
+                }
+                return;
+            }
+            double d2[kGridEdgeRun];
+            const size_t m = runDistances2(r, q, d2);
+            for (size_t j = 0; j < m; ++j) {
+                best2 = std::min(best2, d2[j]);
+                if (record && d2[j] <= reach2) near.push_back(uint32_t(r * kGridEdgeRun + j));
             }
         };
         if (exhaustive || runCount < 3) {
@@ -349,14 +386,33 @@ void GroupGrid::classifyGroup(const PhotonGroup& g, const uint32_t* entryOf, con
     const bool join = !exhaustiveEdges && g.boundary.kind() != GroupBoundary::Kind::Disk;
     struct RowState {
         bool far = false, in = false; // the previous cell in the row
+        double lb = -INFINITY;        // a lower bound on its centre's true distance to the outline
     };
+    // Outside the outline, the distance changes by at most the step between two cells' projected
+    // centres: along a row, a cell whose bound from the previous cell proves its computed distance
+    // above cellHalf + margin is wholly outside (as the previous one was) without being measured.
+    // The bounds allow 1e-5 relative for the distance's rounding and for the centres' float
+    // coordinates, orders of magnitude beyond both.
+    const double farCut = double(cellHalf + margin) * (1 + 2e-5);
+    const double step = double(f.cellSize.x) * (1 + 1e-5);
+    const double cellScale = 2.0 * double(maxComponent(f.cellSize));
     auto cell = [&](int x, int y, int z, size_t entry, std::vector<uint32_t>& near,
                     std::vector<double>& lb, RowState& row) {
         const Vec3f cmin =
             f.lo + Vec3f(float(x) * f.cellSize.x, float(y) * f.cellSize.y, float(z) * f.cellSize.z);
+        if (join && row.far && !row.in) {
+            const double slack = 1e-5 * (1.0 + maxComponent(vabs(cmin)) + cellScale);
+            const double bound = row.lb - step - slack;
+            if (bound > farCut) {
+                m_cellInner[entry] = kOutside;
+                row.lb = bound;
+                return;
+            }
+        }
         const Vec2f q = pl.project(cmin + f.cellSize * 0.5f);
         // Distance to the outline, and the edges that come near the cell's disk.
         const float dist = float(std::sqrt(edges.nearest(q, reach2, near, lb, exhaustiveEdges)));
+        row.lb = double(dist) * (1 - 1e-5);
         const bool far = dist > cellHalf + margin;
         const bool in = far && row.far && join ? row.in : g.boundary.contains2d(q);
         row.far = far, row.in = in;
