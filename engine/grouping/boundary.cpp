@@ -83,7 +83,7 @@ GroupBoundary GroupBoundary::build(std::span<const Vec3f> points, const Vec3f& n
     for (size_t i = 0; i < n; ++i) {
         Vec2f p = b.m_plane.project(points[i]);
         q[i] = {p.x, p.y};
-        rmax = std::max(rmax, std::hypot(q[i].x, q[i].y));
+        rmax = std::max(rmax, std::sqrt(q[i].x * q[i].x + q[i].y * q[i].y));
     }
     const double eps = b.m_eps;
     if (rmax <= eps) { // coincident: a disk of the tolerance radius (almost never hit)
@@ -138,7 +138,7 @@ GroupBoundary GroupBoundary::build(std::span<const Vec3f> points, const Vec3f& n
     std::vector<Item> items;
     items.reserve(n);
     for (size_t i = 0; i < n; ++i) {
-        double r = std::hypot(q[i].x, q[i].y);
+        double r = std::sqrt(q[i].x * q[i].x + q[i].y * q[i].y);
         if (i == b.m_pivot || r <= eps) continue;
         items.push_back({wrapAngle(std::atan2(q[i].y, q[i].x)), r, uint32_t(i)});
     }
