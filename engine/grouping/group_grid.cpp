@@ -1,5 +1,6 @@
 // The render path's group index: a uniform grid over the groups' accept boxes, each entry
 // classified as wholly inside, wholly outside (dropped) or across its group's boundary.
+#include "engine/grouping/grid_edges.h"
 #include "engine/grouping/group_index.h"
 
 #include <tbb/parallel_for.h>
@@ -16,174 +17,8 @@
 
 namespace gpm {
 
-namespace {
-// Squared distance from q to the segment a-b (double: the grid's margins are tiny).
-double segmentDistance2(Vec2f a, Vec2f b, Vec2f q) {
-    double ex = double(b.x) - a.x, ey = double(b.y) - a.y;
-    double wx = double(q.x) - a.x, wy = double(q.y) - a.y;
-    double ee = ex * ex + ey * ey;
-    double t = ee > 0 ? std::clamp((wx * ex + wy * ey) / ee, 0.0, 1.0) : 0.0;
-    double dx = wx - t * ex, dy = wy - t * ey;
-    return dx * dx + dy * dy;
-}
-
-// A group's outline edges for the grid's classification, with a box over each run of
-// kGridEdgeRun consecutive edges: a cell centre skips a run whose box lies provably beyond both
-// the nearest edge found so far and the reach, so it finds what a scan of every edge finds.
-constexpr uint32_t kGridEdgeRun = 16;
-struct GridEdgeRuns {
-    // An edge a-b as segmentDistance2 computes with it (the same doubles, made once).
-    struct Edge {
-        double ax, ay, ex, ey, ee;
-    };
-    std::vector<Vec2f> loop;
-    std::vector<Edge> edges;
-    std::vector<float> box;    // per run: x0, y0, x1, y1 over its edges' endpoints
-    std::vector<double> diag2; // per run: its box's squared diagonal
-    explicit GridEdgeRuns(std::vector<Vec2f> outline) : loop(std::move(outline)) {
-        const size_t n = loop.size();
-        edges.resize(n);
-        for (size_t i = 0; i < n; ++i) {
-            const Vec2f a = loop[i], b = loop[i + 1 < n ? i + 1 : 0];
-            const double ex = double(b.x) - a.x, ey = double(b.y) - a.y;
-            edges[i] = {a.x, a.y, ex, ey, ex * ex + ey * ey};
-        }
-        for (size_t r0 = 0; r0 < n; r0 += kGridEdgeRun) {
-            float x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY;
-            for (size_t i = r0; i < std::min(n, r0 + kGridEdgeRun) + 1; ++i) {
-                const Vec2f v = loop[i < n ? i : 0]; // edge i ends at vertex i + 1 (cyclic)
-                x0 = std::min(x0, v.x), y0 = std::min(y0, v.y);
-                x1 = std::max(x1, v.x), y1 = std::max(y1, v.y);
-            }
-            box.insert(box.end(), {x0, y0, x1, y1});
-            const double dx = double(x1) - x0, dy = double(y1) - y0;
-            diag2.push_back(dx * dx + dy * dy);
-        }
-    }
-    size_t runs() const { return diag2.size(); }
-    // segmentDistance2(loop[i], loop[i + 1], q), bit for bit.
-    double edge2(size_t i, Vec2f q) const {
-        const Edge& e = edges[i];
-        const double wx = double(q.x) - e.ax, wy = double(q.y) - e.ay;
-        const double num = wx * e.ex + wy * e.ey;
-        const double t = !(e.ee > 0) || num <= 0 ? 0.0 : num >= e.ee ? 1.0 : num / e.ee;
-        const double dx = wx - t * e.ex, dy = wy - t * e.ey;
-        return dx * dx + dy * dy;
-    }
-    // nearest2[k] = min(nearest2[k], edge2(i, {qx[k], qy[k]})) for k < n: edge2's doubles without
-    // its branches, the same bits (IEEE operations; there is no FMA to contract them into).
-    void foldEdge(size_t i, const double* qx, const double* qy, double* nearest2, size_t n) const {
-        const Edge e = edges[i];
-        const bool degenerate = !(e.ee > 0);
-        size_t k = 0;
-#if defined(__SSE2__)
-        // Two points at a time with the same IEEE operations (x86-64 always has SSE2).
-        if (!degenerate) {
-            const __m128d ax = _mm_set1_pd(e.ax), ay = _mm_set1_pd(e.ay);
-            const __m128d ex = _mm_set1_pd(e.ex), ey = _mm_set1_pd(e.ey), ee = _mm_set1_pd(e.ee);
-            const __m128d zero = _mm_setzero_pd(), one = _mm_set1_pd(1.0);
-            for (; k + 2 <= n; k += 2) {
-                const __m128d wx = _mm_sub_pd(_mm_loadu_pd(qx + k), ax);
-                const __m128d wy = _mm_sub_pd(_mm_loadu_pd(qy + k), ay);
-                const __m128d num = _mm_add_pd(_mm_mul_pd(wx, ex), _mm_mul_pd(wy, ey));
-                const __m128d low = _mm_cmple_pd(num, zero);
-                const __m128d high = _mm_andnot_pd(low, _mm_cmpge_pd(num, ee));
-                __m128d t = _mm_andnot_pd(low, _mm_div_pd(num, ee));
-                t = _mm_or_pd(_mm_and_pd(high, one), _mm_andnot_pd(high, t));
-                const __m128d dx = _mm_sub_pd(wx, _mm_mul_pd(t, ex));
-                const __m128d dy = _mm_sub_pd(wy, _mm_mul_pd(t, ey));
-                const __m128d d2 = _mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy));
-                _mm_storeu_pd(nearest2 + k, _mm_min_pd(d2, _mm_loadu_pd(nearest2 + k)));
-            }
-        }
-#endif
-        for (; k < n; ++k) {
-            const double wx = qx[k] - e.ax, wy = qy[k] - e.ay;
-            const double num = wx * e.ex + wy * e.ey;
-            const double ratio = num / e.ee;
-            const double t = degenerate || num <= 0 ? 0.0 : num >= e.ee ? 1.0 : ratio;
-            const double dx = wx - t * e.ex, dy = wy - t * e.ey;
-            const double d2 = dx * dx + dy * dy;
-            nearest2[k] = d2 < nearest2[k] ? d2 : nearest2[k];
-        }
-    }
-    // d2[j] = edge2(i, q) for the edges i of run r (j = i - first edge), returning how many:
-    // two edges at a time in SSE2 with the branches as masks, the same IEEE operations and bits.
-    // Branchless: which clamp an edge takes is data dependent, so edge2's branches mispredict.
-    size_t runDistances2(size_t r, Vec2f q, double* d2) const {
-        const size_t i0 = r * kGridEdgeRun, i1 = std::min(edges.size(), i0 + kGridEdgeRun);
-        const double qx = q.x, qy = q.y;
-        size_t i = i0;
-#if defined(__SSE2__)
-        const __m128d zero = _mm_setzero_pd(), one = _mm_set1_pd(1.0);
-        const __m128d px = _mm_set1_pd(qx), py = _mm_set1_pd(qy);
-        for (; i + 2 <= i1; i += 2) {
-            const Edge &e0 = edges[i], &e1 = edges[i + 1];
-            const __m128d ex = _mm_set_pd(e1.ex, e0.ex), ey = _mm_set_pd(e1.ey, e0.ey);
-            const __m128d ee = _mm_set_pd(e1.ee, e0.ee);
-            const __m128d wx = _mm_sub_pd(px, _mm_set_pd(e1.ax, e0.ax));
-            const __m128d wy = _mm_sub_pd(py, _mm_set_pd(e1.ay, e0.ay));
-            const __m128d num = _mm_add_pd(_mm_mul_pd(wx, ex), _mm_mul_pd(wy, ey));
-            const __m128d low = _mm_or_pd(_mm_cmpngt_pd(ee, zero), _mm_cmple_pd(num, zero));
-            const __m128d high = _mm_andnot_pd(low, _mm_cmpge_pd(num, ee));
-            __m128d t = _mm_andnot_pd(low, _mm_div_pd(num, ee));
-            t = _mm_or_pd(_mm_and_pd(high, one), _mm_andnot_pd(high, t));
-            const __m128d dx = _mm_sub_pd(wx, _mm_mul_pd(t, ex));
-            const __m128d dy = _mm_sub_pd(wy, _mm_mul_pd(t, ey));
-            _mm_storeu_pd(d2 + (i - i0), _mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)));
-        }
-#endif
-        for (; i < i1; ++i) d2[i - i0] = edge2(i, q);
-        return i1 - i0;
-    }
-    // The squared distance from q to the outline, and in `near` (ascending) the edges within
-    // reach2 of q. A run is skipped only when its box's distance, less a bound far above the
-    // double rounding of segmentDistance2 (relative 1e-9, plus 1e-9 of the box's diagonal), still
-    // exceeds both the nearest edge found and reach2: none of its edges could change either.
-    double nearest(Vec2f q, double reach2, std::vector<uint32_t>& near, std::vector<double>& lb,
-                   bool exhaustive) const {
-        near.clear();
-        double best2 = INFINITY;
-        const size_t n = loop.size(), runCount = runs();
-        auto scan = [&](size_t r, bool record) {
-            if (exhaustive) {
-                for (size_t i = r * kGridEdgeRun; i < std::min(n, (r + 1) * kGridEdgeRun); ++i) {
-                    const double d2 = segmentDistance2(loop[i], loop[(i + 1) % n], q);
-                    best2 = std::min(best2, d2);
-                    if (record && d2 <= reach2) near.push_back(uint32_t(i));
-                }
-                return;
-            }
-            double d2[kGridEdgeRun];
-            const size_t m = runDistances2(r, q, d2);
-            for (size_t j = 0; j < m; ++j) {
-                best2 = std::min(best2, d2[j]);
-                if (record && d2[j] <= reach2) near.push_back(uint32_t(r * kGridEdgeRun + j));
-            }
-        };
-        if (exhaustive || runCount < 3) {
-            for (size_t r = 0; r < runCount; ++r) scan(r, true);
-            return best2;
-        }
-        lb.resize(runCount);
-        size_t first = 0;
-        for (size_t r = 0; r < runCount; ++r) {
-            const float* b = &box[4 * r];
-            const double dx = std::max({0.0, double(b[0]) - q.x, double(q.x) - b[2]});
-            const double dy = std::max({0.0, double(b[1]) - q.y, double(q.y) - b[3]});
-            lb[r] = dx * dx + dy * dy;
-            if (lb[r] < lb[first]) first = r;
-        }
-        scan(first, false); // the likeliest nearest run first: a tight bound for the others
-        for (size_t r = 0; r < runCount; ++r) {
-            const double bound = std::max(best2, reach2);
-            if (lb[r] * (1 - 1e-9) - 1e-9 * diag2[r] > bound) continue;
-            scan(r, true);
-        }
-        return best2;
-    }
-};
-} // namespace
+using grid_edges::GridEdgeRuns;
+using grid_edges::segmentDistance2;
 
 void GroupGrid::build(std::span<const PhotonGroup> groups, uint32_t cellsPerGroup,
                       bool exhaustiveEdges) {
@@ -384,6 +219,15 @@ void GroupGrid::classifyGroup(const PhotonGroup& g, const uint32_t* entryOf, con
     // the scan of every edge tests each one, as the reference. Not for a disk, whose test is the
     // circle and whose outline the inscribed 16-gon.
     const bool join = !exhaustiveEdges && g.boundary.kind() != GroupBoundary::Kind::Disk;
+    // Sub-cell k's centre less its cell's corner, per axis.
+    float subOff[3][64];
+    for (uint32_t k = 0, sx = 0, sy = 0, sz = 0; k < m_subCount; ++k) {
+        if (k > 0 && ++sx == m_sub[0]) // k = sx + m_sub[0] (sy + m_sub[1] sz), no division
+            if (sx = 0; ++sy == m_sub[1]) sy = 0, ++sz;
+        subOff[0][k] = (float(sx) + 0.5f) * f.subSize.x;
+        subOff[1][k] = (float(sy) + 0.5f) * f.subSize.y;
+        subOff[2][k] = (float(sz) + 0.5f) * f.subSize.z;
+    }
     struct RowState {
         bool far = false, in = false; // the previous cell in the row
         double lb = -INFINITY;        // a lower bound on its centre's true distance to the outline
@@ -431,15 +275,39 @@ void GroupGrid::classifyGroup(const PhotonGroup& g, const uint32_t* entryOf, con
         // decides them; near it the distance is rounded as the tests round it.
         double qx[64], qy[64], nearest2[64]; // the sub-cells' projected centres (floats)
         auto centre = [&](uint32_t k) { return Vec2f(float(qx[k]), float(qy[k])); };
-        for (uint32_t k = 0, sx = 0, sy = 0, sz = 0; k < m_subCount; ++k) {
-            if (k > 0 && ++sx == m_sub[0]) // k = sx + m_sub[0] (sy + m_sub[1] sz), no division
-                if (sx = 0; ++sy == m_sub[1]) sy = 0, ++sz;
-            const Vec3f sc =
-                cmin + Vec3f((float(sx) + 0.5f) * f.subSize.x, (float(sy) + 0.5f) * f.subSize.y,
-                             (float(sz) + 0.5f) * f.subSize.z);
-            const Vec2f qs = pl.project(sc);
-            qx[k] = qs.x, qy[k] = qs.y, nearest2[k] = INFINITY;
+        uint32_t k = 0;
+#if defined(__SSE2__)
+        // Four sub-cells at a time: the scalar loop's float operations in its order, so the
+        // same bits (x86-64 evaluates float in single precision either way).
+        {
+            const __m128 lx = _mm_set1_ps(cmin.x), ly = _mm_set1_ps(cmin.y),
+                         lz = _mm_set1_ps(cmin.z);
+            const __m128 gx = _mm_set1_ps(pl.origin.x), gy = _mm_set1_ps(pl.origin.y),
+                         gz = _mm_set1_ps(pl.origin.z);
+            const __m128 ux = _mm_set1_ps(pl.u.x), uy = _mm_set1_ps(pl.u.y),
+                         uz = _mm_set1_ps(pl.u.z);
+            const __m128 vx = _mm_set1_ps(pl.v.x), vy = _mm_set1_ps(pl.v.y),
+                         vz = _mm_set1_ps(pl.v.z);
+            for (; k + 4 <= m_subCount; k += 4) {
+                const __m128 dx = _mm_sub_ps(_mm_add_ps(lx, _mm_loadu_ps(subOff[0] + k)), gx);
+                const __m128 dy = _mm_sub_ps(_mm_add_ps(ly, _mm_loadu_ps(subOff[1] + k)), gy);
+                const __m128 dz = _mm_sub_ps(_mm_add_ps(lz, _mm_loadu_ps(subOff[2] + k)), gz);
+                const __m128 pu = _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, ux), _mm_mul_ps(dy, uy)),
+                                             _mm_mul_ps(dz, uz));
+                const __m128 pv = _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, vx), _mm_mul_ps(dy, vy)),
+                                             _mm_mul_ps(dz, vz));
+                _mm_storeu_pd(qx + k, _mm_cvtps_pd(pu));
+                _mm_storeu_pd(qx + k + 2, _mm_cvtps_pd(_mm_movehl_ps(pu, pu)));
+                _mm_storeu_pd(qy + k, _mm_cvtps_pd(pv));
+                _mm_storeu_pd(qy + k + 2, _mm_cvtps_pd(_mm_movehl_ps(pv, pv)));
+            }
         }
+#endif
+        for (; k < m_subCount; ++k) {
+            const Vec2f qs = pl.project(cmin + Vec3f(subOff[0][k], subOff[1][k], subOff[2][k]));
+            qx[k] = qs.x, qy[k] = qs.y;
+        }
+        std::fill(nearest2, nearest2 + m_subCount, INFINITY);
         if (exhaustiveEdges) // the reference: each point against each near edge, one at a time
             for (uint32_t k = 0; k < m_subCount; ++k)
                 for (uint32_t i : near)
