@@ -31,7 +31,9 @@ template <typename T> inline T pseudoAngle(T x, T y) {
     return x < 0 ? 2 + t : 4 - t;
 }
 inline double wrapAngle(double a) {
-    a = std::fmod(a, kTwoPi);
+    // fmod is exact, so it returns any |a| < 2π unchanged: only larger angles need the call (a
+    // slow one; atan2's angles and their differences never do).
+    if (!(std::abs(a) < kTwoPi)) a = std::fmod(a, kTwoPi);
     if (a < 0) a += kTwoPi;
     if (a >= kTwoPi) a = 0;
     return a;
