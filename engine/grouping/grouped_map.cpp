@@ -44,7 +44,16 @@ void GroupedPhotonMap::build(std::span<const Photon> photons, std::span<const Ve
             recs.clear();
             Vec3d sumN{0, 0, 0}, lo{INFINITY, INFINITY, INFINITY},
                 hi{-INFINITY, -INFINITY, -INFINITY};
-            for (uint32_t i : mem) {
+            // A group's photons lie anywhere in the map's arrays: each read is a cache miss, so
+            // the ones a few steps ahead are fetched while these are copied.
+            constexpr size_t kAhead = 8;
+            for (size_t j = 0; j < mem.size(); ++j) {
+                if (j + kAhead < mem.size()) {
+                    const uint32_t a = mem[j + kAhead];
+                    __builtin_prefetch(&photons[a]);
+                    if (a < normals.size()) __builtin_prefetch(&normals[a]);
+                }
+                const uint32_t i = mem[j];
                 pts.push_back(photons[i].position);
                 recs.push_back(photons[i]);
                 if (i < normals.size()) sumN += Vec3d(normals[i]);
