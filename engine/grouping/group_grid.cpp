@@ -20,6 +20,18 @@ namespace gpm {
 using grid_edges::GridEdgeRuns;
 using grid_edges::segmentDistance2;
 
+namespace {
+// v resized to n with every element set to value, in parallel blocks: the array's pages are
+// faulted in on every core (a zeroing resize would fault them in on one; tens of MB here).
+template <typename T> void parallelAssign(DefaultInitVector<T>& v, size_t n, const T& value) {
+    v.clear();
+    v.resize(n);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, size_t(1) << 16), [&](const auto& r) {
+        std::fill(v.data() + r.begin(), v.data() + r.end(), value);
+    });
+}
+} // namespace
+
 void GroupGrid::build(std::span<const PhotonGroup> groups, uint32_t cellsPerGroup,
                       bool exhaustiveEdges) {
     m_cellStart.clear(), m_cellGroups.clear(), m_cellInner.clear();
@@ -75,11 +87,13 @@ void GroupGrid::build(std::span<const PhotonGroup> groups, uint32_t cellsPerGrou
     };
     for (const PhotonGroup& g : groups) forCells(g, [&](size_t c) { ++m_cellStart[c + 1]; });
     for (size_t c = 0; c < cells; ++c) m_cellStart[c + 1] += m_cellStart[c];
-    m_cellGroups.resize(m_cellStart[cells]);
+    // Touched in parallel first, so the serial fill below does not fault their pages in.
+    parallelAssign(m_cellGroups, m_cellStart[cells], 0u);
     // Each group's entries in the order its box's cells are visited (x fastest), so the
     // classification finds a cell's entry without searching the cell's list.
     std::vector<uint32_t> fill(m_cellStart.begin(), m_cellStart.end() - 1);
-    std::vector<uint32_t> entryOf(m_cellGroups.size());
+    DefaultInitVector<uint32_t> entryOf;
+    parallelAssign(entryOf, m_cellGroups.size(), 0u);
     std::vector<size_t> firstEntry(groups.size() + 1, 0);
     for (uint32_t gi = 0, k = 0; gi < groups.size(); ++gi) {
         forCells(groups[gi], [&](size_t c) {
@@ -94,7 +108,7 @@ void GroupGrid::build(std::span<const PhotonGroup> groups, uint32_t cellsPerGrou
     // inside: no boundary test needed), wholly outside (dropped: the group can never be struck
     // in this cell), or across it (kept, tested). The margins exceed the boundary test's own
     // tolerances, so a dropped or "inside" entry gives the same answer the test would.
-    m_cellInner.assign(m_cellGroups.size(), -1.0f);
+    parallelAssign(m_cellInner, m_cellGroups.size(), -1.0f);
     Vec3f cellSize;
     for (int a = 0; a < 3; ++a) cellSize[a] = m_gridInv[a] > 0 ? 1.0f / m_gridInv[a] : 0.0f;
     const float halfDiag = 0.5f * length(cellSize);
@@ -124,7 +138,8 @@ void GroupGrid::build(std::span<const PhotonGroup> groups, uint32_t cellsPerGrou
     const Vec3f subSize(cellSize.x / float(m_sub[0]), cellSize.y / float(m_sub[1]),
                         cellSize.z / float(m_sub[2]));
     const float subHalfDiag = 0.5f * length(subSize);
-    m_subIn.assign(m_cellGroups.size(), 0), m_subOut.assign(m_cellGroups.size(), 0);
+    parallelAssign(m_subIn, m_cellGroups.size(), uint64_t(0));
+    parallelAssign(m_subOut, m_cellGroups.size(), uint64_t(0));
     // Each entry is a function of its group and cell alone, written to its own slot: the same
     // grid for any thread count. Parallel over groups, and over a large group's rows of cells (a
     // floor-wide beam spans thousands of cells; it would otherwise run on one thread).
@@ -143,23 +158,40 @@ void GroupGrid::build(std::span<const PhotonGroup> groups, uint32_t cellsPerGrou
             for (uint32_t gi = r.begin(); gi != r.end(); ++gi)
                 classifyGroup(groups[gi], &entryOf[firstEntry[gi]], frame, exhaustiveEdges);
         });
-    // Drop the wholly-outside entries (lists stay ascending).
-    size_t w = 0;
-    for (size_t c = 0; c < cells; ++c) {
-        size_t b = m_cellStart[c], e = m_cellStart[c + 1];
-        m_cellStart[c] = uint32_t(w);
-        for (size_t i = b; i < e; ++i)
-            if (m_cellInner[i] != kOutside) {
-                m_cellGroups[w] = m_cellGroups[i];
-                m_subIn[w] = m_subIn[i], m_subOut[w] = m_subOut[i];
-                m_cellInner[w++] = m_cellInner[i];
-            }
-    }
-    m_cellStart[cells] = uint32_t(w);
-    m_cellGroups.resize(w), m_cellGroups.shrink_to_fit();
-    m_cellInner.resize(w), m_cellInner.shrink_to_fit();
-    m_subIn.resize(w), m_subIn.shrink_to_fit();
-    m_subOut.resize(w), m_subOut.shrink_to_fit();
+    // Drop the wholly-outside entries (lists stay ascending), into new arrays of the kept size:
+    // blocks of cells count their kept entries, then copy them to their place, in parallel.
+    constexpr size_t kBlock = 1024;
+    const size_t blocks = (cells + kBlock - 1) / kBlock;
+    std::vector<size_t> blockStart(blocks + 1, 0);
+    tbb::parallel_for(size_t(0), blocks, [&](size_t b) {
+        size_t kept = 0;
+        for (size_t i = m_cellStart[b * kBlock]; i < m_cellStart[std::min(cells, (b + 1) * kBlock)];
+             ++i)
+            kept += m_cellInner[i] != kOutside;
+        blockStart[b + 1] = kept;
+    });
+    for (size_t b = 0; b < blocks; ++b) blockStart[b + 1] += blockStart[b];
+    const size_t kept = blockStart[blocks];
+    DefaultInitVector<uint32_t> groupsOut(kept);
+    DefaultInitVector<float> innerOut(kept);
+    DefaultInitVector<uint64_t> subInOut(kept), subOutOut(kept);
+    std::vector<uint32_t> startOut(cells + 1);
+    tbb::parallel_for(size_t(0), blocks, [&](size_t b) {
+        size_t w = blockStart[b];
+        for (size_t c = b * kBlock; c < std::min(cells, (b + 1) * kBlock); ++c) {
+            startOut[c] = uint32_t(w);
+            for (size_t i = m_cellStart[c]; i < m_cellStart[c + 1]; ++i)
+                if (m_cellInner[i] != kOutside) {
+                    groupsOut[w] = m_cellGroups[i], innerOut[w] = m_cellInner[i];
+                    subInOut[w] = m_subIn[i], subOutOut[w] = m_subOut[i];
+                    ++w;
+                }
+        }
+    });
+    startOut[cells] = uint32_t(kept);
+    m_cellStart.swap(startOut);
+    m_cellGroups.swap(groupsOut), m_cellInner.swap(innerOut);
+    m_subIn.swap(subInOut), m_subOut.swap(subOutOut);
 }
 
 uint64_t GroupGrid::subComponent(uint64_t seed, uint64_t decided, const CellFrame& f) const {
@@ -232,9 +264,9 @@ void GroupGrid::classifyGroup(const PhotonGroup& g, const uint32_t* entryOf, con
         bool far = false, in = false; // the previous cell in the row
         double lb = -INFINITY;        // a lower bound on its centre's true distance to the outline
     };
-    // Outside the outline, the distance changes by at most the step between two cells' projected
-    // centres: along a row, a cell whose bound from the previous cell proves its computed distance
-    // above cellHalf + margin is wholly outside (as the previous one was) without being measured.
+    // Along a row, the distance to the outline changes by at most the step between two cells'
+    // projected centres: after a far outside cell, a cell whose bound from it proves its computed
+    // distance above cellHalf + margin is wholly outside too, without being measured.
     // The bounds allow 1e-5 relative for the distance's rounding and for the centres' float
     // coordinates, orders of magnitude beyond both.
     const double farCut = double(cellHalf + margin) * (1 + 2e-5);

@@ -7,6 +7,7 @@
 // directly, with no virtual call in its hot loop.
 #pragma once
 
+#include "core/default_init.h"
 #include "engine/grouping/boundary.h"
 #include "engine/photon_map/kd_tree.h"
 
@@ -173,15 +174,18 @@ private:
     Vec3f m_gridMin{0, 0, 0}, m_gridInv{0, 0, 0};
     int m_res[3] = {0, 0, 0};
     // Cell c's entries: m_cellGroups[m_cellStart[c] .. m_cellStart[c+1]).
-    std::vector<uint32_t> m_cellStart, m_cellGroups;
+    // The large per-entry arrays are filled in parallel (DefaultInitVector: their pages are first
+    // touched there, not by a zeroing resize on one thread).
+    std::vector<uint32_t> m_cellStart;
+    DefaultInitVector<uint32_t> m_cellGroups;
     // Per entry: how far inside its group's boundary every point of the cell projects (the
     // distance from the projected cell centre to the outline minus the cell's projected half
     // diagonal), or -1 where the cell is not wholly inside. A point in a cell with inner >= 0
     // needs no boundary test, and a kernel disk of radius <= inner needs no coverage test.
-    std::vector<float> m_cellInner;
+    DefaultInitVector<float> m_cellInner;
     // For "across" entries, the sub-cells (m_sub per axis) wholly inside / wholly outside the
     // boundary, one bit each: a point in such a sub-cell needs no boundary test either.
-    std::vector<uint64_t> m_subIn, m_subOut;
+    DefaultInitVector<uint64_t> m_subIn, m_subOut;
     uint32_t m_sub[3] = {1, 1, 1}, m_subCount = 1;
 };
 
