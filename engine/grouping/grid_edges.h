@@ -25,6 +25,24 @@ inline double segmentDistance2(Vec2f a, Vec2f b, Vec2f q) {
     return dx * dx + dy * dy;
 }
 
+#if defined(__SSE2__)
+// Two of segmentDistance2's squared distances at once, from w = q - a and the edge e = b - a with
+// ee = |e|²: the segment's clamps as masks (a degenerate edge, ee not > 0, clamps to t = 0), the
+// same IEEE operations as the scalar form and so the same bits (x86-64 always has SSE2, and
+// there is no FMA to contract them into).
+inline __m128d segmentDistance2x2(__m128d wx, __m128d wy, __m128d ex, __m128d ey, __m128d ee) {
+    const __m128d zero = _mm_setzero_pd(), one = _mm_set1_pd(1.0);
+    const __m128d num = _mm_add_pd(_mm_mul_pd(wx, ex), _mm_mul_pd(wy, ey));
+    const __m128d low = _mm_or_pd(_mm_cmpngt_pd(ee, zero), _mm_cmple_pd(num, zero));
+    const __m128d high = _mm_andnot_pd(low, _mm_cmpge_pd(num, ee));
+    __m128d t = _mm_andnot_pd(low, _mm_div_pd(num, ee));
+    t = _mm_or_pd(_mm_and_pd(high, one), _mm_andnot_pd(high, t));
+    const __m128d dx = _mm_sub_pd(wx, _mm_mul_pd(t, ex));
+    const __m128d dy = _mm_sub_pd(wy, _mm_mul_pd(t, ey));
+    return _mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy));
+}
+#endif
+
 // A group's outline edges for the grid's classification, with a box over each run of
 // kGridEdgeRun consecutive edges: a cell centre skips a run whose box lies provably beyond both
 // the nearest edge found so far and the reach, so it finds what a scan of every edge finds.
@@ -68,67 +86,39 @@ struct GridEdgeRuns {
         const double dx = wx - t * e.ex, dy = wy - t * e.ey;
         return dx * dx + dy * dy;
     }
-    // nearest2[k] = min(nearest2[k], edge2(i, {qx[k], qy[k]})) for k < n: edge2's doubles without
-    // its branches, the same bits (IEEE operations; there is no FMA to contract them into).
+    // nearest2[k] = min(nearest2[k], edge2(i, {qx[k], qy[k]})) for k < n: two points at a time.
     void foldEdge(size_t i, const double* qx, const double* qy, double* nearest2, size_t n) const {
         const Edge e = edges[i];
-        const bool degenerate = !(e.ee > 0);
         size_t k = 0;
 #if defined(__SSE2__)
-        // Two points at a time with the same IEEE operations (x86-64 always has SSE2).
-        if (!degenerate) {
-            const __m128d ax = _mm_set1_pd(e.ax), ay = _mm_set1_pd(e.ay);
-            const __m128d ex = _mm_set1_pd(e.ex), ey = _mm_set1_pd(e.ey), ee = _mm_set1_pd(e.ee);
-            const __m128d zero = _mm_setzero_pd(), one = _mm_set1_pd(1.0);
-            for (; k + 2 <= n; k += 2) {
-                const __m128d wx = _mm_sub_pd(_mm_loadu_pd(qx + k), ax);
-                const __m128d wy = _mm_sub_pd(_mm_loadu_pd(qy + k), ay);
-                const __m128d num = _mm_add_pd(_mm_mul_pd(wx, ex), _mm_mul_pd(wy, ey));
-                const __m128d low = _mm_cmple_pd(num, zero);
-                const __m128d high = _mm_andnot_pd(low, _mm_cmpge_pd(num, ee));
-                __m128d t = _mm_andnot_pd(low, _mm_div_pd(num, ee));
-                t = _mm_or_pd(_mm_and_pd(high, one), _mm_andnot_pd(high, t));
-                const __m128d dx = _mm_sub_pd(wx, _mm_mul_pd(t, ex));
-                const __m128d dy = _mm_sub_pd(wy, _mm_mul_pd(t, ey));
-                const __m128d d2 = _mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy));
-                _mm_storeu_pd(nearest2 + k, _mm_min_pd(d2, _mm_loadu_pd(nearest2 + k)));
-            }
+        const __m128d ax = _mm_set1_pd(e.ax), ay = _mm_set1_pd(e.ay);
+        const __m128d ex = _mm_set1_pd(e.ex), ey = _mm_set1_pd(e.ey), ee = _mm_set1_pd(e.ee);
+        for (; k + 2 <= n; k += 2) {
+            const __m128d d2 = segmentDistance2x2(_mm_sub_pd(_mm_loadu_pd(qx + k), ax),
+                                                  _mm_sub_pd(_mm_loadu_pd(qy + k), ay), ex, ey, ee);
+            _mm_storeu_pd(nearest2 + k, _mm_min_pd(d2, _mm_loadu_pd(nearest2 + k)));
         }
 #endif
         for (; k < n; ++k) {
-            const double wx = qx[k] - e.ax, wy = qy[k] - e.ay;
-            const double num = wx * e.ex + wy * e.ey;
-            const double ratio = num / e.ee;
-            const double t = degenerate || num <= 0 ? 0.0 : num >= e.ee ? 1.0 : ratio;
-            const double dx = wx - t * e.ex, dy = wy - t * e.ey;
-            const double d2 = dx * dx + dy * dy;
+            const double d2 = edge2(i, Vec2f(float(qx[k]), float(qy[k])));
             nearest2[k] = d2 < nearest2[k] ? d2 : nearest2[k];
         }
     }
-    // d2[j] = edge2(i, q) for the edges i of run r (j = i - first edge), returning how many:
-    // two edges at a time in SSE2 with the branches as masks, the same IEEE operations and bits.
-    // Branchless: which clamp an edge takes is data dependent, so edge2's branches mispredict.
+    // d2[j] = edge2(i, q) for the edges i of run r (j = i - first edge), returning how many: two
+    // edges at a time. Branchless: which clamp an edge takes is data dependent, so edge2's
+    // branches mispredict.
     size_t runDistances2(size_t r, Vec2f q, double* d2) const {
         const size_t i0 = r * kGridEdgeRun, i1 = std::min(edges.size(), i0 + kGridEdgeRun);
-        const double qx = q.x, qy = q.y;
         size_t i = i0;
 #if defined(__SSE2__)
-        const __m128d zero = _mm_setzero_pd(), one = _mm_set1_pd(1.0);
-        const __m128d px = _mm_set1_pd(qx), py = _mm_set1_pd(qy);
+        const __m128d px = _mm_set1_pd(q.x), py = _mm_set1_pd(q.y);
         for (; i + 2 <= i1; i += 2) {
             const Edge &e0 = edges[i], &e1 = edges[i + 1];
-            const __m128d ex = _mm_set_pd(e1.ex, e0.ex), ey = _mm_set_pd(e1.ey, e0.ey);
-            const __m128d ee = _mm_set_pd(e1.ee, e0.ee);
-            const __m128d wx = _mm_sub_pd(px, _mm_set_pd(e1.ax, e0.ax));
-            const __m128d wy = _mm_sub_pd(py, _mm_set_pd(e1.ay, e0.ay));
-            const __m128d num = _mm_add_pd(_mm_mul_pd(wx, ex), _mm_mul_pd(wy, ey));
-            const __m128d low = _mm_or_pd(_mm_cmpngt_pd(ee, zero), _mm_cmple_pd(num, zero));
-            const __m128d high = _mm_andnot_pd(low, _mm_cmpge_pd(num, ee));
-            __m128d t = _mm_andnot_pd(low, _mm_div_pd(num, ee));
-            t = _mm_or_pd(_mm_and_pd(high, one), _mm_andnot_pd(high, t));
-            const __m128d dx = _mm_sub_pd(wx, _mm_mul_pd(t, ex));
-            const __m128d dy = _mm_sub_pd(wy, _mm_mul_pd(t, ey));
-            _mm_storeu_pd(d2 + (i - i0), _mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)));
+            _mm_storeu_pd(d2 + (i - i0),
+                          segmentDistance2x2(_mm_sub_pd(px, _mm_set_pd(e1.ax, e0.ax)),
+                                             _mm_sub_pd(py, _mm_set_pd(e1.ay, e0.ay)),
+                                             _mm_set_pd(e1.ex, e0.ex), _mm_set_pd(e1.ey, e0.ey),
+                                             _mm_set_pd(e1.ee, e0.ee)));
         }
 #endif
         for (; i < i1; ++i) d2[i - i0] = edge2(i, q);
