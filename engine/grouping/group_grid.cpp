@@ -413,40 +413,51 @@ bool GroupGrid::cellOf(const Vec3f& p, uint32_t& cell, uint32_t* sub) const {
     return true;
 }
 
+bool GroupGrid::cellEntries(const Vec3f& p, uint32_t& e0, uint32_t& e1, uint64_t& subBit) const {
+    uint32_t cell, sub = 0;
+    if (m_cellStart.empty() || !cellOf(p, cell, &sub)) return false;
+    e0 = m_cellStart[cell], e1 = m_cellStart[cell + 1];
+    subBit = uint64_t(1) << sub;
+    return true;
+}
+
+inline bool GroupGrid::entryStruck(const GroupFilter& filter, uint32_t e, uint64_t subBit,
+                                   const Vec3f& p, const Vec3f& n, float pTol,
+                                   GroupFilter::Tally& tally) const {
+    // An "across" entry whose sub-cell holding p is wholly outside: never struck here. Tested
+    // first, from the entry arrays read in order: the group's header (sphere, plane) is a cache
+    // miss, and on the brilliant floor most rejections are these.
+    const float in = m_cellInner[e];
+    if (in < 0 && (m_subOut[e] & subBit)) return false;
+    return filter.acceptsAt(m_cellGroups[e], p, n, pTol, tally, in >= 0 || (m_subIn[e] & subBit));
+}
+
 void GroupGrid::struckGroups(const GroupFilter& filter, const Vec3f& p, const Vec3f& n,
                              std::vector<uint32_t>& out, GroupQueryCounters* counters,
                              float* maxInner, uint32_t* innerGroup,
                              std::vector<float>* inners) const {
     out.clear();
     if (inners) inners->clear();
-    uint32_t cell;
-    uint64_t visited = 0;
+    uint32_t e0 = 0, e1 = 0;
+    uint64_t bit = 0;
     GroupFilter::Tally tally;
     float inner = 0;
     uint32_t innerG = UINT32_MAX; // deepest by the cell's inner distance; else any struck group
-    uint32_t sub = 0;
-    if (!m_cellStart.empty() && cellOf(p, cell, &sub)) {
-        const uint64_t bit = uint64_t(1) << sub;
-        const uint32_t e0 = m_cellStart[cell], e1 = m_cellStart[cell + 1];
-        visited = e1 - e0;
+    if (cellEntries(p, e0, e1, bit)) {
         // The lists are written through raw pointers into storage sized for the whole cell, and
         // the tests are inlined with the query's share of the plane tolerance computed once (the
         // same floats as accepts()): push_back's checks and calls would be a large share of the
         // loop.
-        out.resize(visited);
-        if (inners) inners->resize(visited);
+        out.resize(e1 - e0);
+        if (inners) inners->resize(e1 - e0);
         uint32_t* o = out.data();
         float* oi = inners ? inners->data() : nullptr;
         size_t m = 0;
         const float pTol = GroupFilter::queryPlaneTolerance(p);
         for (uint32_t e = e0; e < e1; ++e) {
-            // An "across" entry whose sub-cell holding p is wholly outside: never struck here.
-            // Tested first, from the entry arrays read in order: the group's header (sphere,
-            // plane) is a cache miss, and on the brilliant floor most rejections are these.
-            const float in = m_cellInner[e];
-            if (in < 0 && (m_subOut[e] & bit)) continue;
+            if (!entryStruck(filter, e, bit, p, n, pTol, tally)) continue;
             const uint32_t gi = m_cellGroups[e]; // ascending lists
-            if (!filter.acceptsAt(gi, p, n, pTol, tally, in >= 0 || (m_subIn[e] & bit))) continue;
+            const float in = m_cellInner[e];
             o[m] = gi;
             if (oi) oi[m] = in;
             ++m;
@@ -457,21 +468,17 @@ void GroupGrid::struckGroups(const GroupFilter& filter, const Vec3f& p, const Ve
     }
     if (maxInner) *maxInner = inner;
     if (innerGroup) *innerGroup = innerG;
-    GroupFilter::count(counters, tally, visited, out.size());
+    GroupFilter::count(counters, tally, e1 - e0, out.size());
 }
 
 uint32_t GroupGrid::firstStruck(const GroupFilter& filter, const Vec3f& p, const Vec3f& n) const {
-    uint32_t cell, sub = 0;
-    if (m_cellStart.empty() || !cellOf(p, cell, &sub)) return UINT32_MAX;
-    const uint64_t bit = uint64_t(1) << sub;
+    uint32_t e0 = 0, e1 = 0;
+    uint64_t bit = 0;
+    if (!cellEntries(p, e0, e1, bit)) return UINT32_MAX;
     const float pTol = GroupFilter::queryPlaneTolerance(p);
     GroupFilter::Tally unused;
-    for (uint32_t e = m_cellStart[cell]; e < m_cellStart[cell + 1]; ++e) {
-        const float in = m_cellInner[e];
-        if (in < 0 && (m_subOut[e] & bit)) continue;
-        const uint32_t gi = m_cellGroups[e];
-        if (filter.acceptsAt(gi, p, n, pTol, unused, in >= 0 || (m_subIn[e] & bit))) return gi;
-    }
+    for (uint32_t e = e0; e < e1; ++e)
+        if (entryStruck(filter, e, bit, p, n, pTol, unused)) return m_cellGroups[e];
     return UINT32_MAX;
 }
 

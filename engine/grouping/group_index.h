@@ -152,6 +152,12 @@ public:
 private:
     // The cell holding p and (optionally) p's sub-cell index within it.
     bool cellOf(const Vec3f& p, uint32_t& cell, uint32_t* sub = nullptr) const;
+    // The entries [e0, e1) of p's cell and the bit of p's sub-cell; false outside the grid.
+    bool cellEntries(const Vec3f& p, uint32_t& e0, uint32_t& e1, uint64_t& subBit) const;
+    // Whether entry e's group accepts (p, n), skipping the boundary test where the entry's
+    // classification decides it (the queries' shared test; pTol: queryPlaneTolerance(p)).
+    bool entryStruck(const GroupFilter& filter, uint32_t e, uint64_t subBit, const Vec3f& p,
+                     const Vec3f& n, float pTol, GroupFilter::Tally& tally) const;
     // The grid's origin and cell sizes, as build() classifies with them.
     struct CellFrame {
         Vec3f lo, cellSize;
