@@ -95,8 +95,8 @@ TEST(Dashboard, LiveViewShowsARunningJobsPreviewChangingAndItsPassesRising) {
     int port = srv.start();
     ASSERT_GT(port, 0) << srv.log();
     // Long enough to be watched: the coordinator writes the preview at most twice a second
-    // (kShardPreviewSeconds), and at 64×48 the whole job could end within that, so every fetch
-    // saw the final image. The page's budget leaves room for the job on a loaded machine.
+    // (kShardPreviewSeconds), so a job that ends within that shows only its final image. The
+    // page's budget leaves room for the job on a loaded machine.
     const std::string scene = gpm::test::ptBoxScene(128, 96, 16, "watched");
     std::string text = scene;
     const std::string key = "max_depth: 6}";
