@@ -12,7 +12,8 @@
 #include <cstring>
 
 #if defined(__x86_64__)
-#include <cpuid.h>
+#include "core/cpu_features.h"
+
 #include <immintrin.h>
 #define GPM_HALF_F16C 1
 #endif
@@ -100,21 +101,9 @@ __attribute__((target("f16c,avx"))) inline void floatsToHalvesF16c(const float* 
     for (; i < n; ++i) out[i] = floatToHalfF16c(f[i]);
 }
 
-// Whether this CPU has F16C: asked once, at static initialisation (false before it, which only
-// means the portable path).
-// CPUID leaf 1 (F16C, AVX, OSXSAVE) and XCR0: the instructions are VEX-encoded, so the OS must
-// save the vector state too. <cpuid.h>, not __builtin_cpu_supports("f16c"): clang 14 (the fuzz
-// build) does not know that feature name.
-inline bool cpuHasF16c() {
-    unsigned a = 0, b = 0, c = 0, d = 0;
-    if (!__get_cpuid(1, &a, &b, &c, &d)) return false;
-    const bool f16c = c & (1u << 29), avx = c & (1u << 28), osxsave = c & (1u << 27);
-    if (!(f16c && avx && osxsave)) return false;
-    unsigned lo = 0, hi = 0;
-    __asm__("xgetbv" : "=a"(lo), "=d"(hi) : "c"(0));
-    return (lo & 6u) == 6u; // XMM and YMM state
-}
-inline const bool kCpuHasF16c = cpuHasF16c();
+// Whether this CPU has F16C (core/cpu_features.h): asked once, at static initialisation (false
+// before it, which only means the portable path).
+inline const bool kCpuHasF16c = detectCpuFeatures().f16c;
 #else
 inline constexpr bool kCpuHasF16c = false;
 #endif

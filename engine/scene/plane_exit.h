@@ -7,6 +7,7 @@
 
 #include "core/math.h"
 #include "core/ray.h"
+#include "engine/scene/plane_pass.h"
 
 #include <cstdint>
 #include <vector>
@@ -40,22 +41,20 @@ public:
     }
 
     size_t planes() const { return m_facets.size(); }
-    // The most planes a PlaneExit takes. The pass costs about 1 ns a plane here (some 50 ns for
-    // a brilliant's 58, where Embree's traversal takes about 175 ns): past this, little gained.
-    static constexpr size_t kMaxPlanes = 128;
-    static constexpr size_t kMaxPadded = (kMaxPlanes + 3) / 4 * 4;
+    // The most planes a PlaneExit takes. The pass costs under 1 ns a plane here (some 30-50 ns
+    // for a brilliant's 73 with AVX, where Embree's traversal takes about 175 ns): past this,
+    // little gained.
+    static constexpr size_t kMaxPlanes = PlaneSoa::kMaxPlanes;
 
 private:
     Answer exitInside(const Ray& ray, Hit& hit) const;
 
     Bounds3f m_bounds;
     std::vector<Facet> m_facets;
-    // The solid's planes as structure of arrays, padded to a multiple of four with planes that
-    // are never ahead and always far behind (n = 0, offset huge).
-    std::vector<float> m_nx, m_ny, m_nz, m_offset;
     float m_clearance = 0;
     uint32_t m_object = 0;
     const Material* m_material = nullptr;
+    PlaneArrays m_planes;
 };
 
 } // namespace gpm

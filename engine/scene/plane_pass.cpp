@@ -1,0 +1,152 @@
+// The plane pass's kernels: the scalar reference, SSE2 and AVX, with the same results.
+#include "engine/scene/plane_pass.h"
+
+#include "core/cpu_features.h"
+#include "core/ray.h"
+#include "engine/scene/convex_solid.h"
+
+#include <algorithm>
+
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
+
+namespace gpm {
+
+PlaneArrays::PlaneArrays(const ConvexSolid& solid) {
+    const size_t b = PlaneSoa::kPlaneBlock, padded = (solid.planes() + b - 1) / b * b;
+    m_nx.assign(padded, 0.0f);
+    m_ny.assign(padded, 0.0f);
+    m_nz.assign(padded, 0.0f);
+    m_offset.assign(padded, 1e30f); // behind by far more than any clearance, never ahead
+    for (size_t i = 0; i < solid.planes(); ++i) {
+        m_nx[i] = solid.normals[i].x;
+        m_ny[i] = solid.normals[i].y;
+        m_nz[i] = solid.normals[i].z;
+        m_offset[i] = solid.offsets[i];
+    }
+}
+
+// Every kernel computes a plane's quantities in this order, ((nx ox + ny oy) + nz oz): the same
+// IEEE operations in every lane width (no FMA: x86-64's baseline has none to contract into, and
+// the AVX kernel's target adds none), so the same bits. Min is exact in any order, so the lanes
+// may gather the minima in any grouping.
+PlanePassResult planePassScalar(const PlaneSoa& s, const Vec3f& o, const Vec3f& d) {
+    PlanePassResult m{kInfinity, kInfinity, UINT32_MAX};
+    for (size_t i = 0; i < s.n; ++i) {
+        const float no = s.nx[i] * o.x + s.ny[i] * o.y + s.nz[i] * o.z;
+        const float dn = s.nx[i] * d.x + s.ny[i] * d.y + s.nz[i] * d.z;
+        const float behind = s.offset[i] - no;
+        m.behind = std::min(m.behind, behind);
+        if (dn > 0 && behind / dn < m.t) m.t = behind / dn, m.plane = uint32_t(i);
+    }
+    return m;
+}
+
+#if defined(__x86_64__)
+
+// Both vector kernels run in one pass, without branches: per lane, the smallest t so far and the
+// first plane that gave it (a strict < keeps the earlier block on a tie). Then, among the lanes
+// at the minimum, the lowest plane: the lowest plane at the minimum, as the reference picks.
+// Plane indices ride as floats (exact below 2^24) so they blend like the t's; lanes not ahead
+// divide too (by 0 or less) and are masked to +inf: no trap, no branch.
+
+namespace {
+
+inline float hmin4(__m128 m) {
+    m = _mm_min_ps(m, _mm_movehl_ps(m, m));
+    m = _mm_min_ss(m, _mm_shuffle_ps(m, m, 1));
+    return _mm_cvtss_f32(m);
+}
+
+__attribute__((target("avx"), always_inline)) inline float hmin8(__m256 v) {
+    return hmin4(_mm_min_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1)));
+}
+
+} // namespace
+
+PlanePassResult planePassSse(const PlaneSoa& s, const Vec3f& o, const Vec3f& d, float clearance) {
+    const __m128 ox = _mm_set1_ps(o.x), oy = _mm_set1_ps(o.y), oz = _mm_set1_ps(o.z);
+    const __m128 dx = _mm_set1_ps(d.x), dy = _mm_set1_ps(d.y), dz = _mm_set1_ps(d.z);
+    const __m128 inf = _mm_set1_ps(kInfinity), zero = _mm_setzero_ps(), step = _mm_set1_ps(4);
+    __m128 idx = _mm_setr_ps(0, 1, 2, 3), idxMin = _mm_set1_ps(-1), behindMin = inf, tMin = inf;
+    for (size_t i = 0; i < s.n; i += 4) {
+        const __m128 a = _mm_loadu_ps(s.nx + i), b = _mm_loadu_ps(s.ny + i);
+        const __m128 c = _mm_loadu_ps(s.nz + i);
+        const __m128 no =
+            _mm_add_ps(_mm_add_ps(_mm_mul_ps(a, ox), _mm_mul_ps(b, oy)), _mm_mul_ps(c, oz));
+        const __m128 dn =
+            _mm_add_ps(_mm_add_ps(_mm_mul_ps(a, dx), _mm_mul_ps(b, dy)), _mm_mul_ps(c, dz));
+        const __m128 behind = _mm_sub_ps(_mm_loadu_ps(s.offset + i), no);
+        behindMin = _mm_min_ps(behindMin, behind);
+        const __m128 ahead = _mm_cmpgt_ps(dn, zero);
+        const __m128 t =
+            _mm_or_ps(_mm_and_ps(ahead, _mm_div_ps(behind, dn)), _mm_andnot_ps(ahead, inf));
+        const __m128 better = _mm_cmplt_ps(t, tMin);
+        tMin = _mm_min_ps(tMin, t);
+        idxMin = _mm_or_ps(_mm_and_ps(better, idx), _mm_andnot_ps(better, idxMin));
+        idx = _mm_add_ps(idx, step);
+    }
+    PlanePassResult m{hmin4(behindMin), hmin4(tMin), UINT32_MAX};
+    if (!(m.behind >= clearance) || !(m.t < kInfinity)) return m;
+    const __m128 atMin = _mm_cmpeq_ps(tMin, _mm_set1_ps(m.t));
+    m.plane = uint32_t(hmin4(_mm_or_ps(_mm_and_ps(atMin, idxMin), _mm_andnot_ps(atMin, inf))));
+    return m;
+}
+
+__attribute__((target("avx"))) PlanePassResult planePassAvx(const PlaneSoa& s, const Vec3f& o,
+                                                            const Vec3f& d, float clearance) {
+    const __m256 ox = _mm256_set1_ps(o.x), oy = _mm256_set1_ps(o.y), oz = _mm256_set1_ps(o.z);
+    const __m256 dx = _mm256_set1_ps(d.x), dy = _mm256_set1_ps(d.y), dz = _mm256_set1_ps(d.z);
+    const __m256 inf = _mm256_set1_ps(kInfinity), zero = _mm256_setzero_ps();
+    const __m256 step = _mm256_set1_ps(8);
+    __m256 idx = _mm256_setr_ps(0, 1, 2, 3, 4, 5, 6, 7), idxMin = _mm256_set1_ps(-1);
+    __m256 behindMin = inf, tMin = inf;
+    for (size_t i = 0; i < s.n; i += 8) {
+        const __m256 a = _mm256_loadu_ps(s.nx + i), b = _mm256_loadu_ps(s.ny + i);
+        const __m256 c = _mm256_loadu_ps(s.nz + i);
+        const __m256 no = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(a, ox), _mm256_mul_ps(b, oy)),
+                                        _mm256_mul_ps(c, oz));
+        const __m256 dn = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(a, dx), _mm256_mul_ps(b, dy)),
+                                        _mm256_mul_ps(c, dz));
+        const __m256 behind = _mm256_sub_ps(_mm256_loadu_ps(s.offset + i), no);
+        behindMin = _mm256_min_ps(behindMin, behind);
+        // _mm256_and/or, not blendv: GCC turned the blend of a constant into per-lane branches.
+        const __m256 ahead = _mm256_cmp_ps(dn, zero, _CMP_GT_OS);
+        const __m256 t = _mm256_or_ps(_mm256_and_ps(ahead, _mm256_div_ps(behind, dn)),
+                                      _mm256_andnot_ps(ahead, inf));
+        const __m256 better = _mm256_cmp_ps(t, tMin, _CMP_LT_OS);
+        tMin = _mm256_min_ps(tMin, t);
+        idxMin = _mm256_or_ps(_mm256_and_ps(better, idx), _mm256_andnot_ps(better, idxMin));
+        idx = _mm256_add_ps(idx, step);
+    }
+    PlanePassResult m{hmin8(behindMin), hmin8(tMin), UINT32_MAX};
+    if (!(m.behind >= clearance) || !(m.t < kInfinity)) return m;
+    const __m256 atMin = _mm256_cmp_ps(tMin, _mm256_set1_ps(m.t), _CMP_EQ_OQ);
+    m.plane =
+        uint32_t(hmin8(_mm256_or_ps(_mm256_and_ps(atMin, idxMin), _mm256_andnot_ps(atMin, inf))));
+    return m;
+}
+
+bool planePassHasAvx() {
+    return kCpu.avx;
+}
+
+PlanePassResult planePass(const PlaneSoa& s, const Vec3f& o, const Vec3f& d, float clearance) {
+    if (kCpu.avx) return planePassAvx(s, o, d, clearance);
+    return planePassSse(s, o, d, clearance);
+}
+
+#else
+
+bool planePassHasAvx() {
+    return false;
+}
+
+PlanePassResult planePass(const PlaneSoa& s, const Vec3f& o, const Vec3f& d, float) {
+    return planePassScalar(s, o, d);
+}
+
+#endif
+
+} // namespace gpm
