@@ -103,7 +103,7 @@ __attribute__((target("f16c,avx"))) inline void floatsToHalvesF16c(const float* 
 
 // Whether this CPU has F16C (core/cpu_features.h): asked once, at static initialisation (false
 // before it, which only means the portable path).
-inline const bool kCpuHasF16c = detectCpuFeatures().f16c;
+inline const bool kCpuHasF16c = kCpu.f16c;
 #else
 inline constexpr bool kCpuHasF16c = false;
 #endif
