@@ -27,12 +27,7 @@ const Fixture& brilliant() {
     static Fixture f = [] {
         Fixture f;
         MeshData m = generateGem(GemDesc{});
-        std::vector<Vec3f> normals;
-        for (const auto& t : m.triangles)
-            normals.push_back(normalize(cross(m.positions[t[1]] - m.positions[t[0]],
-                                              m.positions[t[2]] - m.positions[t[0]])));
-        f.solid = convexSolidOf(m.positions.data(), m.positions.size(), m.triangles.data(),
-                                m.triangles.size(), normals.data());
+        f.solid = convexSolidOf(m);
         f.planes = PlaneArrays(f.solid);
         Bounds3f b;
         for (const Vec3f& p : m.positions) b.expand(p);

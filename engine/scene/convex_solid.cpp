@@ -1,10 +1,23 @@
 // Facet planes of a convex mesh and the slab test against them.
 #include "engine/scene/convex_solid.h"
 
+#include "scenedesc/scene_desc.h"
+
 #include <algorithm>
 #include <cmath>
 
 namespace gpm {
+
+ConvexSolid convexSolidOf(const MeshData& mesh, size_t maxTriangles) {
+    std::vector<Vec3f> normals;
+    normals.reserve(mesh.triangles.size());
+    for (const auto& t : mesh.triangles) {
+        const Vec3f &a = mesh.positions[t[0]], &b = mesh.positions[t[1]], &c = mesh.positions[t[2]];
+        normals.push_back(normalize(cross(b - a, c - a)));
+    }
+    return convexSolidOf(mesh.positions.data(), mesh.positions.size(), mesh.triangles.data(),
+                         mesh.triangles.size(), normals.data(), maxTriangles);
+}
 
 ConvexSolid convexSolidOf(const Vec3f* positions, size_t nv, const std::array<uint32_t, 3>* tris,
                           size_t nt, const Vec3f* normals, size_t maxTriangles) {

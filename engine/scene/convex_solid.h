@@ -12,6 +12,8 @@
 
 namespace gpm {
 
+struct MeshData;
+
 struct ConvexSolid {
     bool convex = false;
     std::vector<Vec3f> normals; // distinct facet planes: dot(normal, x) = offset, outward
@@ -34,5 +36,7 @@ struct ConvexSolid {
 // than maxTriangles triangles (the test is planes × vertices).
 ConvexSolid convexSolidOf(const Vec3f* positions, size_t nv, const std::array<uint32_t, 3>* tris,
                           size_t nt, const Vec3f* normals, size_t maxTriangles = 4096);
+// The same for a mesh as described, with its triangles' unit normals computed as the Scene does.
+ConvexSolid convexSolidOf(const MeshData& mesh, size_t maxTriangles = 4096);
 
 } // namespace gpm

@@ -44,7 +44,7 @@ public:
     // The most planes a PlaneExit takes. The pass costs under 1 ns a plane here (some 30-50 ns
     // for a brilliant's 73 with AVX, where Embree's traversal takes about 175 ns): past this,
     // little gained.
-    static constexpr size_t kMaxPlanes = PlaneSoa::kMaxPlanes;
+    static constexpr size_t kMaxPlanes = 128;
 
 private:
     Answer exitInside(const Ray& ray, Hit& hit) const;

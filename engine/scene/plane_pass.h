@@ -18,7 +18,6 @@ struct ConvexSolid;
 // huge), so every kernel reads whole blocks.
 struct PlaneSoa {
     static constexpr size_t kPlaneBlock = 8;
-    static constexpr size_t kMaxPlanes = 128; // the kernels' scratch; a multiple of kPlaneBlock
     const float *nx, *ny, *nz, *offset;
     size_t n; // a multiple of kPlaneBlock
 };

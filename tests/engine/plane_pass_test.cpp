@@ -66,12 +66,7 @@ Vec3f withZeros(Vec3f d, uint32_t pattern) {
 
 TEST(PlanePass, KernelsGiveTheReferenceBitsOnABrilliant) {
     MeshData m = generateGem(GemDesc{});
-    std::vector<Vec3f> normals;
-    for (const auto& t : m.triangles)
-        normals.push_back(normalize(
-            cross(m.positions[t[1]] - m.positions[t[0]], m.positions[t[2]] - m.positions[t[0]])));
-    const ConvexSolid solid = convexSolidOf(m.positions.data(), m.positions.size(),
-                                            m.triangles.data(), m.triangles.size(), normals.data());
+    const ConvexSolid solid = convexSolidOf(m);
     ASSERT_TRUE(solid.convex);
     ASSERT_GT(solid.planes(), 50u);
     const PlaneArrays planes(solid);
