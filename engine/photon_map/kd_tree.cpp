@@ -64,8 +64,8 @@ void PhotonKdTree::build(std::vector<Photon> photons, uint32_t leafSize) {
     buildRange(m_photons.data(), 0, uint32_t(m_photons.size()), m_leafSize);
 }
 
-size_t PhotonKdTree::nearest(const Vec3f& p, uint32_t k, float maxDist2,
-                             std::vector<PhotonNeighbor>& out) const {
+[[gnu::flatten]] size_t PhotonKdTree::nearest(const Vec3f& p, uint32_t k, float maxDist2,
+                                              std::vector<PhotonNeighbor>& out) const {
     out.clear();
     if (k == 0 || m_photons.empty()) return 0;
     KnnHeap heap{out, k, maxDist2};
@@ -92,7 +92,7 @@ size_t PhotonKdTree::nearest(const Vec3f& p, uint32_t k, float maxDist2,
                 lo = mid + 1;
             }
         }
-        for (uint32_t i = lo; i < hi; ++i) heap.offer(distance2(p, ph[i].position), i);
+        offerRun(heap, p, ph, lo, hi);
     }
     heap.finish();
     return out.size();

@@ -6,7 +6,12 @@
 
 #include <tbb/parallel_for.h>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <algorithm>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -112,6 +117,39 @@ inline float distance2(const Vec3f& p, const Vec3f& x) {
     return dx * dx + dy * dy + dz * dz;
 }
 
+// Offers photons [lo, hi) to the heap in order. With SSE2 four distances at a time, each as
+// distance2 sums it (the same IEEE products and sums, so the same bits), and only those within
+// the bound at the block's start go on to offer(), which tests them against the bound as it
+// shrinks. The offers and their order are the scalar loop's, so the heap ends the same; what
+// goes is a distance test's mispredicted branch per photon.
+inline void offerRun(KnnHeap& heap, const Vec3f& p, const Photon* ph, uint32_t lo, uint32_t hi) {
+    uint32_t i = lo;
+#if defined(__SSE2__)
+    static_assert(sizeof(Photon) >= 16 && offsetof(Photon, position) == 0);
+    const __m128 px = _mm_set1_ps(p.x), py = _mm_set1_ps(p.y), pz = _mm_set1_ps(p.z);
+    for (; i + 4 <= hi; i += 4) {
+        // Each load takes a photon's x, y, z and 4 bytes of its power (discarded).
+        __m128 x = _mm_loadu_ps(&ph[i].position.x), y = _mm_loadu_ps(&ph[i + 1].position.x);
+        __m128 z = _mm_loadu_ps(&ph[i + 2].position.x), w = _mm_loadu_ps(&ph[i + 3].position.x);
+        _MM_TRANSPOSE4_PS(x, y, z, w);
+        const __m128 dx = _mm_sub_ps(px, x), dy = _mm_sub_ps(py, y), dz = _mm_sub_ps(pz, z);
+        const __m128 d2 =
+            _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
+        // !(d2 > bound), offer()'s own test.
+        unsigned m = unsigned(_mm_movemask_ps(_mm_cmpngt_ps(d2, _mm_set1_ps(heap.bound))));
+        if (m == 0) continue;
+        alignas(16) float v[4];
+        _mm_store_ps(v, d2);
+        do {
+            const unsigned j = unsigned(__builtin_ctz(m));
+            heap.offer(v[j], i + j);
+            m &= m - 1;
+        } while (m != 0);
+    }
+#endif
+    for (; i < hi; ++i) heap.offer(distance2(p, ph[i].position), i);
+}
+
 template <typename Keep>
 [[gnu::flatten]] size_t PhotonKdTree::nearestByKey(const Vec3f& p, uint32_t k, float maxDist2,
                                                    std::vector<PhotonNeighbor>& out,
@@ -122,8 +160,8 @@ template <typename Keep>
     const float& bound = heap.bound;
     // The distance test and the filter are written out at both call sites, not in a lambda, and
     // the search is flattened (KnnHeap::offer inlined): GCC's inlining of such a lambda and of
-    // offer into it flips with unrelated edits nearby, a call per photon visited or kept. pm's
-    // nearest() is left to the heuristics, which inline offer there.
+    // offer into it flips with unrelated edits nearby, a call per photon visited or kept.
+    // nearest() is flattened for the same reason.
     const Photon* ph = m_photons.data();
     struct Entry {
         uint32_t lo, hi;
@@ -158,11 +196,7 @@ template <typename Keep>
             const uint32_t key = keys[i];
             uint32_t j = i + 1;
             while (j < hi && keys[j] == key) ++j;
-            if (keep(key))
-                for (; i < j; ++i) {
-                    const float d2 = distance2(p, ph[i].position);
-                    if (!(d2 > bound)) heap.offer(d2, i);
-                }
+            if (keep(key)) offerRun(heap, p, ph, i, j);
             i = j;
         }
     }

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -220,6 +221,51 @@ TEST(KdTree, KeyedSearchOverSortedLeavesMatchesBruteForceOnTheKeptPhotons) {
             std::sort(got.begin(), got.end());
             ASSERT_EQ(got, bruteKnn(sub, x, k, cap)) << "leaf " << leaf << " query " << q;
         }
+    }
+}
+
+TEST(KdTree, VectorLeafOffersEqualTheScalarLoop) {
+    // offerRun computes four distances at a time and offers only those within the bound: the
+    // heap must end as the scalar loop's does, element by element and bit for bit, for every run
+    // length (the vector blocks and the scalar tail), with ties and a bound shrinking mid-run.
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(-1, 1);
+    std::vector<Vec3f> pts;
+    for (int i = 0; i < 4000; ++i) {
+        // Every fifth point repeats an earlier one: equal distances, broken by offer order.
+        if (i >= 5 && i % 5 == 0)
+            pts.push_back(pts[size_t(rng() % size_t(i))]);
+        else
+            pts.emplace_back(u(rng), u(rng), u(rng));
+    }
+    const std::vector<Photon> ph = makePhotons(pts);
+    std::vector<PhotonNeighbor> a, b;
+    for (int q = 0; q < 3000; ++q) {
+        const Vec3f x(u(rng), u(rng), u(rng));
+        const uint32_t k = 1 + uint32_t(rng() % 40);
+        // Several runs into the same heap, as a search's leaves are.
+        uint32_t runs[6][2];
+        for (auto& r : runs) {
+            r[0] = uint32_t(rng() % (pts.size() - 40));
+            r[1] = r[0] + uint32_t(rng() % 37);
+        }
+        // The cap: none, a fixed one, or exactly a photon's distance (offered at the cap).
+        float cap = std::numeric_limits<float>::infinity();
+        if (q % 3 == 1) cap = 0.3f;
+        if (q % 3 == 2) cap = distance2(x, ph[runs[0][0] + 1].position);
+        KnnHeap va{a, k, cap}, sc{b, k, cap};
+        a.clear(), b.clear();
+        for (const auto& [lo, hi] : runs) {
+            offerRun(va, x, ph.data(), lo, hi);
+            for (uint32_t i = lo; i < hi; ++i) sc.offer(distance2(x, ph[i].position), i);
+        }
+        va.finish(), sc.finish();
+        ASSERT_EQ(a.size(), b.size()) << "query " << q;
+        for (size_t i = 0; i < a.size(); ++i) {
+            ASSERT_EQ(std::bit_cast<uint32_t>(a[i].d2), std::bit_cast<uint32_t>(b[i].d2));
+            ASSERT_EQ(a[i].slot, b[i].slot) << "query " << q << " entry " << i;
+        }
+        ASSERT_EQ(std::bit_cast<uint32_t>(va.bound), std::bit_cast<uint32_t>(sc.bound));
     }
 }
 
