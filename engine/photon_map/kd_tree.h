@@ -117,35 +117,42 @@ inline float distance2(const Vec3f& p, const Vec3f& x) {
     return dx * dx + dy * dy + dz * dz;
 }
 
-// Offers photons [lo, hi) to the heap in order. With SSE2 four distances at a time, each as
-// distance2 sums it (the same IEEE products and sums, so the same bits), and only those within
-// the bound at the block's start go on to offer(), which tests them against the bound as it
-// shrinks. The offers and their order are the scalar loop's, so the heap ends the same; what
-// goes is a distance test's mispredicted branch per photon.
+#if defined(__SSE2__)
+// Offers the lanes of `lanes` (bit l: photon i + l) among photons i..i+3 to the heap in order.
+// The four distances are computed at once, each as distance2 sums it (the same IEEE products
+// and sums, so the same bits), and only those within the bound at the block's start go on to
+// offer(), which tests them against the bound as it shrinks. The offers and their order are the
+// scalar loop's, so the heap ends the same; what goes is a distance test's mispredicted branch
+// per photon.
+inline void offerBlock(KnnHeap& heap, const Vec3f& p, const Photon* ph, uint32_t i,
+                       unsigned lanes) {
+    static_assert(sizeof(Photon) >= 16 && offsetof(Photon, position) == 0);
+    // Each load takes a photon's x, y, z and 4 bytes of its power (discarded).
+    __m128 x = _mm_loadu_ps(&ph[i].position.x), y = _mm_loadu_ps(&ph[i + 1].position.x);
+    __m128 z = _mm_loadu_ps(&ph[i + 2].position.x), w = _mm_loadu_ps(&ph[i + 3].position.x);
+    _MM_TRANSPOSE4_PS(x, y, z, w);
+    const __m128 dx = _mm_sub_ps(_mm_set1_ps(p.x), x), dy = _mm_sub_ps(_mm_set1_ps(p.y), y);
+    const __m128 dz = _mm_sub_ps(_mm_set1_ps(p.z), z);
+    const __m128 d2 =
+        _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
+    // !(d2 > bound), offer()'s own test.
+    unsigned m = lanes & unsigned(_mm_movemask_ps(_mm_cmpngt_ps(d2, _mm_set1_ps(heap.bound))));
+    if (m == 0) return;
+    alignas(16) float v[4];
+    _mm_store_ps(v, d2);
+    do {
+        const unsigned j = unsigned(__builtin_ctz(m));
+        heap.offer(v[j], i + j);
+        m &= m - 1;
+    } while (m != 0);
+}
+#endif
+
+// Offers photons [lo, hi) to the heap in order: four at a time where SSE2 is (offerBlock).
 inline void offerRun(KnnHeap& heap, const Vec3f& p, const Photon* ph, uint32_t lo, uint32_t hi) {
     uint32_t i = lo;
 #if defined(__SSE2__)
-    static_assert(sizeof(Photon) >= 16 && offsetof(Photon, position) == 0);
-    const __m128 px = _mm_set1_ps(p.x), py = _mm_set1_ps(p.y), pz = _mm_set1_ps(p.z);
-    for (; i + 4 <= hi; i += 4) {
-        // Each load takes a photon's x, y, z and 4 bytes of its power (discarded).
-        __m128 x = _mm_loadu_ps(&ph[i].position.x), y = _mm_loadu_ps(&ph[i + 1].position.x);
-        __m128 z = _mm_loadu_ps(&ph[i + 2].position.x), w = _mm_loadu_ps(&ph[i + 3].position.x);
-        _MM_TRANSPOSE4_PS(x, y, z, w);
-        const __m128 dx = _mm_sub_ps(px, x), dy = _mm_sub_ps(py, y), dz = _mm_sub_ps(pz, z);
-        const __m128 d2 =
-            _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
-        // !(d2 > bound), offer()'s own test.
-        unsigned m = unsigned(_mm_movemask_ps(_mm_cmpngt_ps(d2, _mm_set1_ps(heap.bound))));
-        if (m == 0) continue;
-        alignas(16) float v[4];
-        _mm_store_ps(v, d2);
-        do {
-            const unsigned j = unsigned(__builtin_ctz(m));
-            heap.offer(v[j], i + j);
-            m &= m - 1;
-        } while (m != 0);
-    }
+    for (; i + 4 <= hi; i += 4) offerBlock(heap, p, ph, i, 0xfu);
 #endif
     for (; i < hi; ++i) heap.offer(distance2(p, ph[i].position), i);
 }
@@ -190,14 +197,22 @@ template <typename Keep>
                 lo = mid + 1;
             }
         }
-        // The leaf, run by run of one key: the keys are read in order (4 bytes a photon), the
-        // photons (32 bytes) only for kept keys.
-        for (uint32_t i = lo; i < hi;) {
-            const uint32_t key = keys[i];
-            uint32_t j = i + 1;
-            while (j < hi && keys[j] == key) ++j;
-            if (keep(key)) offerRun(heap, p, ph, i, j);
-            i = j;
+        // The leaf four photons at a time: the kept lanes from the keys (read in order, 4 bytes
+        // a photon; the runs of one key, sortLeaves, average under three photons here, too
+        // short to step over), the photons (32 bytes) only for a block with a kept lane.
+        uint32_t i = lo;
+#if defined(__SSE2__)
+        for (; i + 4 <= hi; i += 4) {
+            const unsigned lanes = unsigned(keep(keys[i])) | unsigned(keep(keys[i + 1])) << 1 |
+                                   unsigned(keep(keys[i + 2])) << 2 |
+                                   unsigned(keep(keys[i + 3])) << 3;
+            if (lanes != 0) offerBlock(heap, p, ph, i, lanes);
+        }
+#endif
+        for (; i < hi; ++i) {
+            if (!keep(keys[i])) continue;
+            const float d2 = distance2(p, ph[i].position);
+            if (!(d2 > bound)) heap.offer(d2, i);
         }
     }
     heap.finish();
