@@ -269,6 +269,39 @@ TEST(KdTree, VectorLeafOffersEqualTheScalarLoop) {
     }
 }
 
+#if defined(__SSE2__)
+TEST(KdTree, VectorLeafLanesOfferEqualTheFilteredScalarLoop) {
+    // nearestByKey's leaves: offerBlock offers only the lanes a key kept. The heap must end as a
+    // scalar loop's that skips the same photons does, bit for bit.
+    std::mt19937 rng(12);
+    std::uniform_real_distribution<float> u(-1, 1);
+    std::vector<Vec3f> pts;
+    for (int i = 0; i < 2000; ++i) pts.emplace_back(u(rng), u(rng), u(rng));
+    const std::vector<Photon> ph = makePhotons(pts);
+    std::vector<PhotonNeighbor> a, b;
+    for (int q = 0; q < 3000; ++q) {
+        const Vec3f x(u(rng), u(rng), u(rng));
+        const uint32_t k = 1 + uint32_t(rng() % 30);
+        const float cap = q % 2 ? 0.4f : std::numeric_limits<float>::infinity();
+        KnnHeap va{a, k, cap}, sc{b, k, cap};
+        a.clear(), b.clear();
+        for (int blk = 0; blk < 12; ++blk) {
+            const uint32_t i = uint32_t(rng() % (pts.size() - 4));
+            const unsigned lanes = unsigned(rng() % 16); // 0 too: no photon offered
+            offerBlock(va, x, ph.data(), i, lanes);
+            for (unsigned l = 0; l < 4; ++l)
+                if (lanes >> l & 1u) sc.offer(distance2(x, ph[i + l].position), i + l);
+        }
+        va.finish(), sc.finish();
+        ASSERT_EQ(a.size(), b.size()) << "query " << q;
+        for (size_t i = 0; i < a.size(); ++i) {
+            ASSERT_EQ(std::bit_cast<uint32_t>(a[i].d2), std::bit_cast<uint32_t>(b[i].d2));
+            ASSERT_EQ(a[i].slot, b[i].slot) << "query " << q << " entry " << i;
+        }
+    }
+}
+#endif
+
 TEST(PhotonPacking, HalfRoundTrip) {
     for (float f : {0.0f, 1.0f, -2.5f, 1e-3f, 3.14159f, 60000.0f, 1e-6f, 6.1e-5f}) {
         float g = halfToFloat(floatToHalf(f));
