@@ -46,8 +46,8 @@ public:
                    std::vector<PhotonNeighbor>& out) const;
     // The same search over only the photons whose key passes keep(keys[slot]) (GPM: photons of
     // the struck groups in one shared tree, keyed by group); equals nearest() on the kept subset.
-    // With the photons of one key consecutive within each leaf (sortLeaves), a leaf's run of a
-    // rejected key is stepped over without reading its photons.
+    // A leaf is read four keys at a time; a block of four rejected keys is stepped over without
+    // reading its photons, which is common with one key's photons consecutive (sortLeaves).
     template <typename Keep>
     size_t nearestByKey(const Vec3f& p, uint32_t k, float maxDist2,
                         std::vector<PhotonNeighbor>& out, const uint32_t* keys, Keep&& keep) const;
