@@ -50,7 +50,7 @@ run_target() {
   rm -rf "$tmp" && mkdir -p "$tmp"
   TMPDIR="$tmp" \
   LSAN_OPTIONS=suppressions="$PWD/fuzz/lsan.supp" \
-  ASAN_OPTIONS=abort_on_error=0:detect_stack_use_after_return=0 \
+  ASAN_OPTIONS=abort_on_error=0:detect_stack_use_after_return=0:intercept_tls_get_addr=0 \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     "$BUILD/$t" -max_total_time="$SECONDS_PER_TARGET" -seed="${GPM_FUZZ_SEED:-1}" -timeout=10 \
       -rss_limit_mb=2048 \

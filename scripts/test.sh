@@ -60,8 +60,10 @@ if [ "$ASAN" = 1 ]; then
     -DGPM_BUILD_CLI=OFF -DCMAKE_UNITY_BUILD=ON "${COMPILER[@]}"
   cmake --build build-asan -j2
   # Leak checking stays on; only OpenMesh's own leaks are suppressed (fuzz/lsan.supp says which).
+  # intercept_tls_get_addr=0: the runtime's DTLS tracking can crash LSan's tracer at exit
+  # (docs/robustness.md, "Leak checks").
   LSAN_OPTIONS=suppressions="$PWD/fuzz/lsan.supp" \
-  ASAN_OPTIONS=abort_on_error=1:detect_stack_use_after_return=0 \
+  ASAN_OPTIONS=abort_on_error=1:detect_stack_use_after_return=0:intercept_tls_get_addr=0 \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   GPM_SANITIZED=1 \
     ctest --test-dir build-asan -j2 --output-on-failure --timeout 1800 --no-tests=error \
