@@ -165,10 +165,10 @@ template <typename Keep>
     if (k == 0 || m_photons.empty()) return 0;
     KnnHeap heap{out, k, maxDist2};
     const float& bound = heap.bound;
-    // The distance test and the filter are written out at both call sites, not in a lambda, and
-    // the search is flattened (KnnHeap::offer inlined): GCC's inlining of such a lambda and of
-    // offer into it flips with unrelated edits nearby, a call per photon visited or kept.
-    // nearest() is flattened for the same reason.
+    // The filter is written out where it is used (the split photon, the leaf), not wrapped in a
+    // lambda, and the search is flattened (offerBlock and KnnHeap::offer inlined): GCC's inlining
+    // of such a lambda and of offer into it flips with unrelated edits nearby, a call per photon
+    // visited or kept. nearest() is flattened for the same reason.
     const Photon* ph = m_photons.data();
     struct Entry {
         uint32_t lo, hi;
@@ -209,11 +209,8 @@ template <typename Keep>
             if (lanes != 0) offerBlock(heap, p, ph, i, lanes);
         }
 #endif
-        for (; i < hi; ++i) {
-            if (!keep(keys[i])) continue;
-            const float d2 = distance2(p, ph[i].position);
-            if (!(d2 > bound)) heap.offer(d2, i);
-        }
+        for (; i < hi; ++i)
+            if (keep(keys[i])) heap.offer(distance2(p, ph[i].position), i);
     }
     heap.finish();
     return out.size();

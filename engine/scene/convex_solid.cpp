@@ -11,10 +11,9 @@ namespace gpm {
 ConvexSolid convexSolidOf(const MeshData& mesh, size_t maxTriangles) {
     std::vector<Vec3f> normals;
     normals.reserve(mesh.triangles.size());
-    for (const auto& t : mesh.triangles) {
-        const Vec3f &a = mesh.positions[t[0]], &b = mesh.positions[t[1]], &c = mesh.positions[t[2]];
-        normals.push_back(normalize(cross(b - a, c - a)));
-    }
+    for (const auto& t : mesh.triangles)
+        normals.push_back(
+            facetNormal(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]));
     return convexSolidOf(mesh.positions.data(), mesh.positions.size(), mesh.triangles.data(),
                          mesh.triangles.size(), normals.data(), maxTriangles);
 }

@@ -36,7 +36,12 @@ struct ConvexSolid {
 // than maxTriangles triangles (the test is planes × vertices).
 ConvexSolid convexSolidOf(const Vec3f* positions, size_t nv, const std::array<uint32_t, 3>* tris,
                           size_t nt, const Vec3f* normals, size_t maxTriangles = 4096);
-// The same for a mesh as described, with its triangles' unit normals computed as the Scene does.
+// A triangle's unit normal by the right-hand rule: the Scene's (its triangles' normals) and the
+// one convexSolidOf(MeshData) uses, so the two see the same planes.
+inline Vec3f facetNormal(const Vec3f& a, const Vec3f& b, const Vec3f& c) {
+    return normalize(cross(b - a, c - a));
+}
+// The same for a mesh as described, with its triangles' facetNormals.
 ConvexSolid convexSolidOf(const MeshData& mesh, size_t maxTriangles = 4096);
 
 } // namespace gpm

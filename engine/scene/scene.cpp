@@ -234,7 +234,7 @@ static void addTriangles(RTCDevice device, RTCScene scene, GeomInfo& g, size_t n
     for (size_t t = 0; t < nt; ++t) {
         const auto& tri = g.triangles[t];
         Vec3f a = g.positions[tri[0]], b = g.positions[tri[1]], c = g.positions[tri[2]];
-        g.normals[t] = normalize(cross(b - a, c - a));
+        g.normals[t] = facetNormal(a, b, c);
         g.errScale[t] =
             std::max(maxComponent(vabs(a)), std::max(maxComponent(vabs(b)), maxComponent(vabs(c))));
     }
