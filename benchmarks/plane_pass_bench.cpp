@@ -1,6 +1,6 @@
-// The plane pass (engine/scene/plane_pass.h) alone, by kernel: the scalar reference, SSE2 and
-// AVX, over the planes of a round brilliant (GemDesc's defaults) and rays from random points
-// inside it in random directions. Time per ray on one thread; the exits found are summed so
+// The plane pass (engine/scene/plane_pass.h) alone, by kernel: the scalar reference, SSE2, AVX
+// and AVX-512, over the planes of a round brilliant (GemDesc's defaults) and rays from random
+// points inside it in random directions. Time per ray on one thread; the exits found are summed so
 // nothing is optimised away.
 // Run: build/benchmarks/plane_pass_bench
 #include "core/rng.h"
@@ -80,6 +80,12 @@ void BM_PlanePassAvx(benchmark::State& state) {
         return planePassAvx(s, o, d, 1e-5f);
     });
 }
+void BM_PlanePassAvx512(benchmark::State& state) {
+    if (!planePassHasAvx512()) return state.SkipWithError("this CPU has no AVX-512");
+    run(state, [](const PlaneSoa& s, const Vec3f& o, const Vec3f& d) {
+        return planePassAvx512(s, o, d, 1e-5f);
+    });
+}
 #endif
 
 } // namespace
@@ -88,5 +94,6 @@ BENCHMARK(BM_PlanePassScalar)->Arg(0)->Arg(1);
 #if defined(__x86_64__)
 BENCHMARK(BM_PlanePassSse)->Arg(0)->Arg(1);
 BENCHMARK(BM_PlanePassAvx)->Arg(0)->Arg(1);
+BENCHMARK(BM_PlanePassAvx512)->Arg(0)->Arg(1);
 #endif
 BENCHMARK_MAIN();

@@ -10,13 +10,14 @@
 namespace gpm {
 
 struct CpuFeatures {
-    bool avx = false;  // 256-bit vectors, with the OS saving their state
-    bool f16c = false; // half-float conversions (VEX-encoded: needs avx's OS support too)
+    bool avx = false;     // 256-bit vectors, with the OS saving their state
+    bool f16c = false;    // half-float conversions (VEX-encoded: needs avx's OS support too)
+    bool avx512f = false; // 512-bit vectors and mask registers, with the OS saving their state
 };
 
-// CPUID leaf 1 (AVX, F16C, OSXSAVE) and XCR0: VEX-encoded instructions need the OS to save the
-// YMM state. <cpuid.h>, not __builtin_cpu_supports: clang 14 (the fuzz build) does not know the
-// name "f16c".
+// CPUID leaf 1 (AVX, F16C, OSXSAVE), leaf 7 (AVX-512 F) and XCR0: VEX- and EVEX-encoded
+// instructions need the OS to save the YMM (and opmask and ZMM) state. <cpuid.h>, not
+// __builtin_cpu_supports: clang 14 (the fuzz build) does not know the name "f16c".
 inline CpuFeatures detectCpuFeatures() {
     CpuFeatures f;
 #if defined(__x86_64__)
@@ -29,6 +30,9 @@ inline CpuFeatures detectCpuFeatures() {
     if ((lo & 6u) != 6u) return f; // XMM and YMM state
     f.avx = true;
     f.f16c = f16c;
+    // XCR0 bits 5-7: the opmask registers, the upper halves of ZMM0-15, and ZMM16-31.
+    if ((lo & 0xe0u) == 0xe0u && __get_cpuid_count(7, 0, &a, &b, &c, &d))
+        f.avx512f = b & (1u << 16);
 #endif
     return f;
 }

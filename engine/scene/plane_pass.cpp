@@ -1,4 +1,4 @@
-// The plane pass's kernels: the scalar reference, SSE2 and AVX, with the same results.
+// The plane pass's kernels: the scalar reference, SSE2, AVX and AVX-512, with the same results.
 #include "engine/scene/plane_pass.h"
 
 #include "core/cpu_features.h"
@@ -6,6 +6,7 @@
 #include "engine/scene/convex_solid.h"
 
 #include <algorithm>
+#include <bit>
 
 #if defined(__x86_64__)
 #include <immintrin.h>
@@ -28,8 +29,9 @@ PlaneArrays::PlaneArrays(const ConvexSolid& solid) {
 }
 
 // Every kernel computes a plane's quantities in this order, ((nx ox + ny oy) + nz oz): the same
-// IEEE operations in every lane width (no FMA: x86-64's baseline has none to contract into, and
-// the AVX kernel's target adds none), so the same bits. Min is exact in any order, so the lanes
+// IEEE operations in every lane width (no FMA: x86-64's baseline has none to contract into, the
+// AVX kernel's target adds none, and the AVX-512 kernel's contraction is switched off), so the
+// same bits. Min is exact in any order, so the lanes
 // may gather the minima in any grouping.
 PlanePassResult planePassScalar(const PlaneSoa& s, const Vec3f& o, const Vec3f& d) {
     PlanePassResult m{kInfinity, kInfinity, UINT32_MAX};
@@ -128,11 +130,75 @@ __attribute__((target("avx"))) PlanePassResult planePassAvx(const PlaneSoa& s, c
     return m;
 }
 
+// GCC 12's AVX-512 intrinsics fill unused operands from _mm512_undefined_ps() (`__Y = __Y`),
+// which its own -Wuninitialized reports once they are inlined here (GCC bug 105593).
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+// The AVX kernel sixteen lanes wide, with mask registers for the compares: a brilliant's 57-73
+// planes take four or five steps instead of eight to ten. The same operations per lane, so the
+// same bits; lanes not ahead are not divided at all (a masked division leaves them +inf).
+// GCC's avx512f target brings FMA, into which it would contract the products and sums (other
+// bits than the reference's): contraction is off for this kernel. Clang contracts only within
+// one source expression, never across the intrinsics' calls.
+#if defined(__clang__)
+__attribute__((target("avx512f")))
+#else
+__attribute__((target("avx512f"), optimize("fp-contract=off")))
+#endif
+PlanePassResult
+planePassAvx512(const PlaneSoa& s, const Vec3f& o, const Vec3f& d, float clearance) {
+    const __m512 ox = _mm512_set1_ps(o.x), oy = _mm512_set1_ps(o.y), oz = _mm512_set1_ps(o.z);
+    const __m512 dx = _mm512_set1_ps(d.x), dy = _mm512_set1_ps(d.y), dz = _mm512_set1_ps(d.z);
+    const __m512 inf = _mm512_set1_ps(kInfinity), zero = _mm512_setzero_ps();
+    const __m512 step = _mm512_set1_ps(16);
+    __m512 idx = _mm512_setr_ps(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+    __m512 idxMin = _mm512_set1_ps(-1), behindMin = inf, tMin = inf;
+    for (size_t i = 0; i < s.n; i += 16) {
+        const __m512 a = _mm512_loadu_ps(s.nx + i), b = _mm512_loadu_ps(s.ny + i);
+        const __m512 c = _mm512_loadu_ps(s.nz + i);
+        const __m512 no = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(a, ox), _mm512_mul_ps(b, oy)),
+                                        _mm512_mul_ps(c, oz));
+        const __m512 dn = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(a, dx), _mm512_mul_ps(b, dy)),
+                                        _mm512_mul_ps(c, dz));
+        const __m512 behind = _mm512_sub_ps(_mm512_loadu_ps(s.offset + i), no);
+        behindMin = _mm512_min_ps(behindMin, behind);
+        const __mmask16 ahead = _mm512_cmp_ps_mask(dn, zero, _CMP_GT_OS);
+        const __m512 t = _mm512_mask_div_ps(inf, ahead, behind, dn);
+        const __mmask16 better = _mm512_cmp_ps_mask(t, tMin, _CMP_LT_OS);
+        tMin = _mm512_min_ps(tMin, t);
+        idxMin = _mm512_mask_mov_ps(idxMin, better, idx);
+        idx = _mm512_add_ps(idx, step);
+    }
+    PlanePassResult m{_mm512_reduce_min_ps(behindMin), _mm512_reduce_min_ps(tMin), UINT32_MAX};
+    if (!(m.behind >= clearance) || !(m.t < kInfinity)) return m;
+    const __mmask16 atMin = _mm512_cmp_ps_mask(tMin, _mm512_set1_ps(m.t), _CMP_EQ_OQ);
+    if ((atMin & (atMin - 1)) == 0) { // one lane at the minimum (all but ties): its plane
+        alignas(64) float lanes[16];
+        _mm512_store_ps(lanes, idxMin);
+        m.plane = uint32_t(lanes[std::countr_zero(unsigned(atMin))]);
+        return m;
+    }
+    m.plane = uint32_t(_mm512_reduce_min_ps(_mm512_mask_mov_ps(inf, atMin, idxMin)));
+    return m;
+}
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+
 bool planePassHasAvx() {
     return kCpu.avx;
 }
 
+bool planePassHasAvx512() {
+    return kCpu.avx512f;
+}
+
 PlanePassResult planePass(const PlaneSoa& s, const Vec3f& o, const Vec3f& d, float clearance) {
+    if (kCpu.avx512f) return planePassAvx512(s, o, d, clearance);
     if (kCpu.avx) return planePassAvx(s, o, d, clearance);
     return planePassSse(s, o, d, clearance);
 }
@@ -140,6 +206,10 @@ PlanePassResult planePass(const PlaneSoa& s, const Vec3f& o, const Vec3f& d, flo
 #else
 
 bool planePassHasAvx() {
+    return false;
+}
+
+bool planePassHasAvx512() {
     return false;
 }
 

@@ -17,7 +17,7 @@ struct ConvexSolid;
 // are padded to a multiple of kPlaneBlock with planes never ahead and far behind (n = 0, offset
 // huge), so every kernel reads whole blocks.
 struct PlaneSoa {
-    static constexpr size_t kPlaneBlock = 8;
+    static constexpr size_t kPlaneBlock = 16; // the widest kernel's lanes (AVX-512)
     const float *nx, *ny, *nz, *offset;
     size_t n; // a multiple of kPlaneBlock
 };
@@ -47,13 +47,16 @@ struct PlanePassResult {
 PlanePassResult planePass(const PlaneSoa& planes, const Vec3f& o, const Vec3f& d, float clearance);
 
 // The kernels themselves, for the tests and plane_pass_bench: the scalar reference, SSE2 (four
-// planes a step) and AVX (eight; only where planePassHasAvx()). planePass takes AVX where the
-// CPU has it, SSE2 otherwise on x86-64, the reference elsewhere.
+// planes a step), AVX (eight; only where planePassHasAvx()) and AVX-512 (sixteen; only where
+// planePassHasAvx512()). planePass takes the widest the CPU has, the reference off x86-64.
 PlanePassResult planePassScalar(const PlaneSoa& planes, const Vec3f& o, const Vec3f& d);
 PlanePassResult planePassSse(const PlaneSoa& planes, const Vec3f& o, const Vec3f& d,
                              float clearance);
 PlanePassResult planePassAvx(const PlaneSoa& planes, const Vec3f& o, const Vec3f& d,
                              float clearance);
+PlanePassResult planePassAvx512(const PlaneSoa& planes, const Vec3f& o, const Vec3f& d,
+                                float clearance);
 bool planePassHasAvx();
+bool planePassHasAvx512();
 
 } // namespace gpm

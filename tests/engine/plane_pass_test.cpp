@@ -1,7 +1,7 @@
-// The plane pass's kernels (engine/scene/plane_pass.h): SSE2 and AVX give the scalar reference's
-// bits (the distance behind the nearest plane, the exit t, the exit plane) on a brilliant's planes
-// for rays from inside, near its surface and outside, and break ties as it does, to the lowest
-// plane.
+// The plane pass's kernels (engine/scene/plane_pass.h): SSE2, AVX and AVX-512 give the scalar
+// reference's bits (the distance behind the nearest plane, the exit t, the exit plane) on a
+// brilliant's planes for rays from inside, near its surface and outside, and break ties as it does,
+// to the lowest plane.
 #include "core/ray.h"
 #include "core/rng.h"
 #include "core/sampling.h"
@@ -37,6 +37,10 @@ std::vector<std::pair<std::string, Kernel>> kernels() {
     if (planePassHasAvx())
         k.push_back({"avx", [](const PlaneSoa& s, const Vec3f& o, const Vec3f& d) {
                          return planePassAvx(s, o, d, kClearance);
+                     }});
+    if (planePassHasAvx512())
+        k.push_back({"avx512", [](const PlaneSoa& s, const Vec3f& o, const Vec3f& d) {
+                         return planePassAvx512(s, o, d, kClearance);
                      }});
 #endif
     return k;
@@ -104,7 +108,7 @@ TEST(PlanePass, KernelsGiveTheReferenceBitsOnABrilliant) {
 
 TEST(PlanePass, TiesGoToTheLowestPlane) {
     // A unit cube's six planes, each listed several times (the copies in other lanes and other
-    // blocks of eight), then padding. Rays from the centre meet every copy of a face at the same
+    // blocks), then padding. Rays from the centre meet every copy of a face at the same
     // t; along a diagonal, three faces at once.
     const Vec3f faces[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
     const int order[] = {4, 0, 2, 5, 1, 3, 0, 2, 4, 3, 1, 5, 2, 0, 4, 5, 3, 1, 0, 2, 4};
