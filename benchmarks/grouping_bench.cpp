@@ -257,4 +257,62 @@ BENCHMARK(BM_BrilliantGroupBuild)
     ->UseRealTime()
     ->Iterations(5);
 
+// The grid's struck-group query alone (GroupGrid::struckGroups) on the diamond test's grouped
+// caustic map, over a 448 x 448 raster of the floor under its caustic:
+// Arg 0 the portable entry loop, Arg 1 the one struckGroups takes on this CPU (sixteen entries
+// at a time where it has AVX-512). Run with --benchmark_enable_random_interleaving for a ratio.
+static void BM_BrilliantStruckGroups(benchmark::State& state) {
+    static const auto built = [] {
+        const BrilliantCaustic& b = BrilliantCaustic::get();
+        auto map = std::make_unique<GroupedPhotonMap>();
+        GroupMapSettings ms;
+        ms.boundaryM = b.desc.render.grouping.boundaryM;
+        ms.sharedMinPhotons = b.desc.render.photons.nearest;
+        map->build(b.pass.caustic.photons, b.normals, b.merge.clustering, b.pass.caustic.powerScale,
+                   ms);
+        // A raster over the floor's caustic, row by row as a render's tiles meet it (nearby
+        // queries share cells and groups), upright like the floor's hits.
+        std::vector<std::pair<Vec3f, Vec3f>> queries;
+        Bounds3f box;
+        for (const Photon& ph : b.pass.caustic.photons)
+            if (std::abs(ph.position.y) < 1e-3f) box.expand(ph.position);
+        const int side = 448;
+        for (int r = 0; r < side; ++r)
+            for (int c = 0; c < side; ++c) {
+                const float x = box.lo.x + (box.hi.x - box.lo.x) * (float(c) + 0.5f) / side;
+                const float z = box.lo.z + (box.hi.z - box.lo.z) * (float(r) + 0.5f) / side;
+                queries.push_back({Vec3f(x, 0, z), Vec3f(0, 1, 0)});
+            }
+        return std::make_pair(std::move(map), std::move(queries));
+    }();
+    const GroupedPhotonMap& map = *built.first;
+    const bool wide = state.range(0) == 1;
+    if (wide && !GroupGrid::wideEntriesAvailable())
+        return state.SkipWithError("this CPU has no AVX-512");
+    std::vector<uint32_t> out;
+    std::vector<float> inners;
+    GroupQueryCounters k;
+    size_t struck = 0;
+    for (auto _ : state) {
+        for (const auto& [p, n] : built.second) {
+            float maxInner;
+            uint32_t innerGroup;
+            if (wide)
+                map.grid().struckGroups(map.filter(), p, n, out, &k, &maxInner, &innerGroup,
+                                        &inners);
+            else
+                map.grid().struckGroupsPortable(map.filter(), p, n, out, &k, &maxInner, &innerGroup,
+                                                &inners);
+            struck += out.size();
+        }
+    }
+    const double nq = double(k.queries);
+    state.counters["ns_per_query"] =
+        benchmark::Counter(nq, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+    state.counters["entries_per_query"] = double(k.nodesVisited) / nq;
+    state.counters["struck_per_query"] = double(struck) / nq;
+    state.counters["boundary_tests_per_query"] = double(k.boundaryTests) / nq;
+}
+BENCHMARK(BM_BrilliantStruckGroups)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
 BENCHMARK_MAIN();
