@@ -27,6 +27,22 @@ namespace gpm {
 #define GPM_WIDE_TARGET __attribute__((target("avx512f")))
 #endif
 
+namespace {
+// The sub-cell's bit of sixteen entries' 64-bit masks, as a lane mask.
+GPM_WIDE_TARGET inline __mmask16 subCellBits(const uint64_t* a, __mmask16 lanes, __m512i bit) {
+    const __m512i lo = _mm512_maskz_loadu_epi64(__mmask8(lanes), a);
+    const __m512i hi = _mm512_maskz_loadu_epi64(__mmask8(lanes >> 8), a + 8);
+    return __mmask16(_mm512_test_epi64_mask(lo, bit) | unsigned(_mm512_test_epi64_mask(hi, bit))
+                                                           << 8);
+}
+
+// Float k of the live lanes' group headers (eight floats each, at float offset `at`).
+GPM_WIDE_TARGET inline __m512 headerField(const float* hdr, __m512i at, __mmask16 live, int k) {
+    return _mm512_mask_i32gather_ps(_mm512_setzero_ps(), live,
+                                    _mm512_add_epi32(at, _mm512_set1_epi32(k)), hdr, 4);
+}
+} // namespace
+
 GPM_WIDE_TARGET size_t GroupGrid::struckEntriesWide(const GroupFilter& filter, uint32_t e0,
                                                     uint32_t e1, uint64_t subBit, const Vec3f& p,
                                                     const Vec3f& n, float pTol,
@@ -49,31 +65,22 @@ GPM_WIDE_TARGET size_t GroupGrid::struckEntriesWide(const GroupFilter& filter, u
         const __mmask16 lanes = __mmask16(e1 - e >= 16 ? 0xffffu : (1u << (e1 - e)) - 1);
         const __m512i gi = _mm512_maskz_loadu_epi32(lanes, m_cellGroups.data() + e);
         const __m512 in = _mm512_maskz_loadu_ps(lanes, m_cellInner.data() + e);
-        const __mmask8 lo8 = __mmask8(lanes), hi8 = __mmask8(lanes >> 8);
-        auto bits = [&](const uint64_t* a) { // the sub-cell's bit of sixteen entries' masks
-            const __m512i l = _mm512_maskz_loadu_epi64(lo8, a + e);
-            const __m512i h = _mm512_maskz_loadu_epi64(hi8, a + e + 8);
-            return __mmask16(_mm512_test_epi64_mask(l, bit) |
-                             unsigned(_mm512_test_epi64_mask(h, bit)) << 8);
-        };
         const __mmask16 notInside = _mm512_cmp_ps_mask(in, zero, _CMP_LT_OQ);
         // entryStruck's first test: an "across" entry whose sub-cell is wholly outside.
-        const __mmask16 live = lanes & ~(notInside & bits(m_subOut.data()));
-        const __mmask16 known = __mmask16(~notInside | bits(m_subIn.data()));
+        const __mmask16 live = lanes & ~(notInside & subCellBits(m_subOut.data() + e, lanes, bit));
+        const __mmask16 known = __mmask16(~notInside | subCellBits(m_subIn.data() + e, lanes, bit));
         // acceptsAt's: 1. the bounding sphere; 2. the side and the plane slab.
         const __m512i at = _mm512_slli_epi32(gi, 3); // eight floats a header
-        auto field = [&](int k) {
-            return _mm512_mask_i32gather_ps(zero, live, _mm512_add_epi32(at, _mm512_set1_epi32(k)),
-                                            hdr, 4);
-        };
-        const __m512 cx = field(0), cy = field(1), cz = field(2), r = field(3);
+        const __m512 cx = headerField(hdr, at, live, 0), cy = headerField(hdr, at, live, 1),
+                     cz = headerField(hdr, at, live, 2), r = headerField(hdr, at, live, 3);
         const __m512 dx = _mm512_sub_ps(px, cx), dy = _mm512_sub_ps(py, cy);
         const __m512 dz = _mm512_sub_ps(pz, cz);
         const __m512 d2 = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(dx, dx), _mm512_mul_ps(dy, dy)),
                                         _mm512_mul_ps(dz, dz));
         const __mmask16 inSphere =
             _mm512_mask_cmp_ps_mask(live, d2, _mm512_mul_ps(r, r), _CMP_NGT_UQ);
-        const __m512 gx = field(4), gy = field(5), gz = field(6), planeD = field(7);
+        const __m512 gx = headerField(hdr, at, live, 4), gy = headerField(hdr, at, live, 5),
+                     gz = headerField(hdr, at, live, 6), planeD = headerField(hdr, at, live, 7);
         const __m512 cosN = _mm512_add_ps(
             _mm512_add_ps(_mm512_mul_ps(gx, nx), _mm512_mul_ps(gy, ny)), _mm512_mul_ps(gz, nz));
         const __m512 pn = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(px, gx), _mm512_mul_ps(py, gy)),
@@ -99,9 +106,9 @@ GPM_WIDE_TARGET size_t GroupGrid::struckEntriesWide(const GroupFilter& filter, u
             innerG = m_cellGroups[e + unsigned(std::countr_zero(unsigned(struck)))];
         const float deepest = _mm512_mask_reduce_max_ps(struck, in);
         if (deepest > inner) {
-            const __mmask16 at =
+            const __mmask16 atDeepest =
                 _mm512_mask_cmp_ps_mask(struck, in, _mm512_set1_ps(deepest), _CMP_EQ_OQ);
-            innerG = m_cellGroups[e + unsigned(std::countr_zero(unsigned(at)))];
+            innerG = m_cellGroups[e + unsigned(std::countr_zero(unsigned(atDeepest)))];
             inner = deepest;
         }
         _mm512_mask_compressstoreu_epi32(o + m, struck, gi);
