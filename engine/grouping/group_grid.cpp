@@ -436,21 +436,6 @@ void GroupGrid::struckGroups(const GroupFilter& filter, const Vec3f& p, const Ve
                              std::vector<uint32_t>& out, GroupQueryCounters* counters,
                              float* maxInner, uint32_t* innerGroup,
                              std::vector<float>* inners) const {
-    static const bool wide = wideEntriesAvailable();
-    struckGroupsWith(wide, filter, p, n, out, counters, maxInner, innerGroup, inners);
-}
-
-void GroupGrid::struckGroupsPortable(const GroupFilter& filter, const Vec3f& p, const Vec3f& n,
-                                     std::vector<uint32_t>& out, GroupQueryCounters* counters,
-                                     float* maxInner, uint32_t* innerGroup,
-                                     std::vector<float>* inners) const {
-    struckGroupsWith(false, filter, p, n, out, counters, maxInner, innerGroup, inners);
-}
-
-void GroupGrid::struckGroupsWith(bool wide, const GroupFilter& filter, const Vec3f& p,
-                                 const Vec3f& n, std::vector<uint32_t>& out,
-                                 GroupQueryCounters* counters, float* maxInner,
-                                 uint32_t* innerGroup, std::vector<float>* inners) const {
     out.clear();
     if (inners) inners->clear();
     uint32_t e0 = 0, e1 = 0;
@@ -469,18 +454,15 @@ void GroupGrid::struckGroupsWith(bool wide, const GroupFilter& filter, const Vec
         float* oi = inners ? inners->data() : nullptr;
         size_t m = 0;
         const float pTol = GroupFilter::queryPlaneTolerance(p);
-        if (wide)
-            m = struckEntriesWide(filter, e0, e1, bit, p, n, pTol, tally, o, oi, inner, innerG);
-        else
-            for (uint32_t e = e0; e < e1; ++e) {
-                if (!entryStruck(filter, e, bit, p, n, pTol, tally)) continue;
-                const uint32_t gi = m_cellGroups[e]; // ascending lists
-                const float in = m_cellInner[e];
-                o[m] = gi;
-                if (oi) oi[m] = in;
-                ++m;
-                if (in > inner || innerG == UINT32_MAX) inner = std::max(inner, in), innerG = gi;
-            }
+        for (uint32_t e = e0; e < e1; ++e) {
+            if (!entryStruck(filter, e, bit, p, n, pTol, tally)) continue;
+            const uint32_t gi = m_cellGroups[e]; // ascending lists
+            const float in = m_cellInner[e];
+            o[m] = gi;
+            if (oi) oi[m] = in;
+            ++m;
+            if (in > inner || innerG == UINT32_MAX) inner = std::max(inner, in), innerG = gi;
+        }
         out.resize(m);
         if (inners) inners->resize(m);
     }

@@ -90,10 +90,6 @@ public:
         float planeD; // dot(plane origin, normal)
     };
     const Header& header(uint32_t g) const { return m_hdr[g]; }
-    // The headers as one array and the side test's constants, for GroupGrid's wide entry loop.
-    const Header* headers() const { return m_hdr.data(); }
-    float planeTolerance() const { return m_planeTolerance; }
-    float minNormalCos() const { return m_minNormalCos; }
     const PhotonGroup& group(uint32_t g) const { return m_groups[g]; }
     size_t size() const { return m_hdr.size(); }
     size_t memoryBytes() const { return m_hdr.capacity() * sizeof(Header); }
@@ -134,13 +130,6 @@ public:
                       std::vector<uint32_t>& out, GroupQueryCounters* counters,
                       float* maxInner = nullptr, uint32_t* innerGroup = nullptr,
                       std::vector<float>* inners = nullptr) const;
-    // struckGroups through the portable entry loop on any CPU (the tests hold the wide one,
-    // which struckGroups takes where the CPU has AVX-512, to it).
-    void struckGroupsPortable(const GroupFilter& filter, const Vec3f& p, const Vec3f& n,
-                              std::vector<uint32_t>& out, GroupQueryCounters* counters,
-                              float* maxInner = nullptr, uint32_t* innerGroup = nullptr,
-                              std::vector<float>* inners = nullptr) const;
-    static bool wideEntriesAvailable(); // whether struckGroups takes the wide loop here
     // The lowest group struckGroups would return, or UINT32_MAX: the lists are ascending, so
     // the scan stops at the first group that accepts (absorbing a noise photon needs no more).
     uint32_t firstStruck(const GroupFilter& filter, const Vec3f& p, const Vec3f& n) const;
@@ -169,15 +158,6 @@ private:
     // classification decides it (the queries' shared test; pTol: queryPlaneTolerance(p)).
     bool entryStruck(const GroupFilter& filter, uint32_t e, uint64_t subBit, const Vec3f& p,
                      const Vec3f& n, float pTol, GroupFilter::Tally& tally) const;
-    void struckGroupsWith(bool wide, const GroupFilter& filter, const Vec3f& p, const Vec3f& n,
-                          std::vector<uint32_t>& out, GroupQueryCounters* counters, float* maxInner,
-                          uint32_t* innerGroup, std::vector<float>* inners) const;
-    // Entries [e0, e1) through entryStruck's tests sixteen at a time (AVX-512,
-    // group_grid_wide.cpp): the struck groups in order to o (their inner distances to oi when
-    // not null), returning how many; tally, inner and innerG as struckGroups' loop leaves them.
-    size_t struckEntriesWide(const GroupFilter& filter, uint32_t e0, uint32_t e1, uint64_t subBit,
-                             const Vec3f& p, const Vec3f& n, float pTol, GroupFilter::Tally& tally,
-                             uint32_t* o, float* oi, float& inner, uint32_t& innerG) const;
     // The grid's origin and cell sizes, as build() classifies with them.
     struct CellFrame {
         Vec3f lo, cellSize;

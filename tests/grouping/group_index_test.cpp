@@ -199,22 +199,17 @@ SmallGroups makeSmallGroups(uint64_t seed) {
 }
 } // namespace
 
-namespace {
-// The glass-sphere box's caustic, traced with histories and grouped as gpm renders it.
-void buildGlassSphereCaustic(GroupedPhotonMap& map) {
+TEST(GroupIndex, AllIndexesReturnTheSameGroupsOnAGlassSphereCaustic) {
+    // The glass-sphere box's caustic, traced with histories and grouped as gpm renders it.
     const SceneDesc desc = test::parseOrDie(
         test::glassSphereScene("integrator: gpm, width: 32, height: 32, spp: 1, max_depth: 8, "
                                "photons: {caustic: 20000, global: 0, nearest: 50}"));
+    ASSERT_FALSE(desc.objects.empty());
     Scene scene(desc, SpectralContext{});
     const PhotonPassResult pass = gpm::testing::traceCausticWithHistories(scene, desc);
+    GroupedPhotonMap map;
     buildGroupedMap(pass.caustic, scene, desc.render.grouping, RenderControl{}, map,
                     desc.render.photons.nearest);
-}
-} // namespace
-
-TEST(GroupIndex, AllIndexesReturnTheSameGroupsOnAGlassSphereCaustic) {
-    GroupedPhotonMap map;
-    buildGlassSphereCaustic(map);
     ASSERT_GT(map.groups().size(), 50u);
     const Coverage c = expectIndexesAgree(map, queriesNear(map, 20000, 1));
     std::printf("glass sphere: %zu groups, %zu queries, %zu struck, %zu by several groups\n",
@@ -247,45 +242,4 @@ TEST(GroupIndex, EmptyMapStrikesNothing) {
     const std::vector<Query> queries = {{{0, 0, 0}, {0, 1, 0}}, {{1, 2, 3}, {-1, 0, 0}}};
     const Coverage c = expectIndexesAgree(map, queries);
     EXPECT_EQ(c.struck, 0u);
-}
-
-namespace {
-// The grid's entry loop as struckGroups runs it on this CPU (sixteen entries at a time where it
-// has AVX-512) against the portable loop: the same groups in the same order, the same inner
-// distances, deepest group and test counts, query by query.
-void expectWideLoopIsPortable(const GroupedPhotonMap& map, const std::vector<Query>& queries) {
-    const GroupGrid& grid = map.grid();
-    std::vector<uint32_t> got, want;
-    std::vector<float> gotIn, wantIn;
-    size_t i = 0;
-    for (const Query& x : queries) {
-        GroupQueryCounters cg, cw;
-        float gotMax = -1, wantMax = -1;
-        uint32_t gotG = 0, wantG = 1;
-        grid.struckGroups(map.filter(), x.p, x.n, got, &cg, &gotMax, &gotG, &gotIn);
-        grid.struckGroupsPortable(map.filter(), x.p, x.n, want, &cw, &wantMax, &wantG, &wantIn);
-        ASSERT_EQ(got, want) << "query " << i;
-        ASSERT_EQ(gotIn, wantIn) << "query " << i;
-        ASSERT_EQ(gotMax, wantMax) << "query " << i;
-        ASSERT_EQ(gotG, wantG) << "query " << i;
-        ASSERT_EQ(cg.sphereTests, cw.sphereTests) << "query " << i;
-        ASSERT_EQ(cg.sideRejects, cw.sideRejects) << "query " << i;
-        ASSERT_EQ(cg.boundaryTests, cw.boundaryTests) << "query " << i;
-        ASSERT_EQ(cg.nodesVisited, cw.nodesVisited) << "query " << i;
-        ++i;
-    }
-}
-} // namespace
-
-TEST(GroupIndex, WideEntryLoopGivesThePortableLoopsAnswers) {
-    if (!GroupGrid::wideEntriesAvailable()) GTEST_SKIP() << "this CPU has no AVX-512";
-    GroupedPhotonMap map;
-    buildGlassSphereCaustic(map);
-    ASSERT_GT(map.groups().size(), 50u);
-    expectWideLoopIsPortable(map, queriesNear(map, 40000, 3));
-    // Small and degenerate groups (strips, disks), inside the large ones.
-    const SmallGroups s = makeSmallGroups(7);
-    GroupedPhotonMap small;
-    small.build(s.photons, s.normals, clusterHistories(s.histories, 3), 1.0f, GroupMapSettings{});
-    expectWideLoopIsPortable(small, queriesNear(small, 20000, 4, 2.0f));
 }
