@@ -6,7 +6,7 @@
 namespace gpm {
 
 namespace {
-inline uint64_t mix64(uint64_t x) { // splitmix64 finaliser: full avalanche
+inline uint64_t splitmixFinalise(uint64_t x) { // splitmix64 finaliser: full avalanche
     x ^= x >> 30;
     x *= 0xbf58476d1ce4e5b9ull;
     x ^= x >> 27;
@@ -22,14 +22,15 @@ uint64_t hashHistory(std::span<const uint32_t> h) {
     // Two words per round: the pair is mixed before it is folded in, so word order matters.
     for (; i + 1 < h.size(); i += 2) {
         uint64_t w = (uint64_t(h[i]) << 32) | h[i + 1];
-        acc = (acc ^ mix64(w + 0x165667b19e3779f9ull)) * 0x9fb21c651e98df25ull;
+        acc = (acc ^ splitmixFinalise(w + 0x165667b19e3779f9ull)) * 0x9fb21c651e98df25ull;
         acc ^= acc >> 29;
     }
     if (i < h.size()) {
-        acc = (acc ^ mix64(uint64_t(h[i]) + 0x27d4eb2f165667c5ull)) * 0x9fb21c651e98df25ull;
+        acc = (acc ^ splitmixFinalise(uint64_t(h[i]) + 0x27d4eb2f165667c5ull)) *
+              0x9fb21c651e98df25ull;
         acc ^= acc >> 29;
     }
-    return mix64(acc);
+    return splitmixFinalise(acc);
 }
 
 bool historyLess(std::span<const uint32_t> a, std::span<const uint32_t> b) {

@@ -1,6 +1,7 @@
 // Facet planes of a convex mesh and the slab test against them.
 #include "engine/scene/convex_solid.h"
 
+#include "core/ray.h"
 #include "scenedesc/scene_desc.h"
 
 #include <algorithm>
