@@ -31,8 +31,7 @@ PlaneArrays::PlaneArrays(const ConvexSolid& solid) {
 // Every kernel computes a plane's quantities in this order, ((nx ox + ny oy) + nz oz): the same
 // IEEE operations in every lane width (no FMA: x86-64's baseline has none to contract into, the
 // AVX kernel's target adds none, and the AVX-512 kernel's contraction is switched off), so the
-// same bits. Min is exact in any order, so the lanes
-// may gather the minima in any grouping.
+// same bits. Min is exact in any order, so the lanes may gather the minima in any grouping.
 PlanePassResult planePassScalar(const PlaneSoa& s, const Vec3f& o, const Vec3f& d) {
     PlanePassResult m{kInfinity, kInfinity, UINT32_MAX};
     for (size_t i = 0; i < s.n; ++i) {
@@ -142,7 +141,7 @@ __attribute__((target("avx"))) PlanePassResult planePassAvx(const PlaneSoa& s, c
 // same bits; lanes not ahead are not divided at all (a masked division leaves them +inf).
 // GCC's avx512f target brings FMA, into which it would contract the products and sums (other
 // bits than the reference's): contraction is off for this kernel. Clang contracts only within
-// one source expression, never across the intrinsics' calls.
+// one source expression, so not across the intrinsics' calls (its object code has no FMA here).
 #if defined(__clang__)
 __attribute__((target("avx512f")))
 #else
